@@ -1,0 +1,86 @@
+//! Command-line interface. Parsing and printing only: every computation is a
+//! library call.
+//!
+//! Exit codes: 0 success, 1 an I/O or internal failure, 2 bad input (usage,
+//! model files, options), 3 a solver that did not converge.
+
+mod model_cmd;
+mod output;
+mod source;
+mod stability_cmd;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for bad input.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for non-convergence.
+pub const EXIT_NOT_CONVERGED: u8 = 3;
+
+/// A failure with its exit code.
+#[derive(Debug)]
+pub struct Failure {
+    pub code: u8,
+    pub error: anyhow::Error,
+}
+
+impl Failure {
+    pub fn bad_input(e: impl Into<anyhow::Error>) -> Self {
+        Failure { code: EXIT_BAD_INPUT, error: e.into() }
+    }
+    pub fn io(e: impl Into<anyhow::Error>) -> Self {
+        Failure { code: 1, error: e.into() }
+    }
+    pub fn not_converged(e: impl Into<anyhow::Error>) -> Self {
+        Failure { code: EXIT_NOT_CONVERGED, error: e.into() }
+    }
+}
+
+pub type CmdResult = Result<(), Failure>;
+
+#[derive(Parser)]
+#[command(
+    name = "squeal",
+    version,
+    about = "Nonlinear vibration of squealing disc brakes: statics, complex eigenvalue analysis and GCHBM",
+    long_about = "squeal computes the sliding equilibrium of a friction-coupled structure (a disc brake, \
+                  or any reduced model in the squeal format), its complex eigenvalues versus the friction \
+                  coefficient μ with tracked modes and Hopf points.\n\n\
+                  Exit codes: 0 success, 1 I/O or internal failure, 2 bad input, 3 not converged."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect, export and generate reduced models (SPEC §2 format).
+    #[command(subcommand)]
+    Model(model_cmd::ModelCommand),
+    /// Static equilibrium and complex eigenvalue analysis swept over μ: tracked modes,
+    /// Hopf points, propensity indices, the coalescence figure (paper Fig. 2).
+    Stability(stability_cmd::StabilityArgs),
+}
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { EXIT_BAD_INPUT } else { 0 });
+        }
+    };
+    let result = match cli.command {
+        Command::Model(c) => model_cmd::run(c),
+        Command::Stability(a) => stability_cmd::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
+}

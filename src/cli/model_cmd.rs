@@ -1,0 +1,174 @@
+//! `squeal model …`: inspect, export and generate models.
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+use squeal::model::checks::{self, Severity};
+use squeal::model::{format, Damping, Model};
+
+use super::output::write_json;
+use super::source::{example, ModelSource};
+use super::{CmdResult, Failure};
+
+#[derive(Subcommand)]
+pub enum ModelCommand {
+    /// Sizes, contact elements, load and checks (symmetry and definiteness of M,
+    /// symmetry of K and D, dof ranges, duplicate dofs).
+    Info(InfoArgs),
+    /// Read a model and write it back in the canonical interchange format.
+    Export(ExportArgs),
+    /// Write a built-in example model (hoffmann, two-mode) as model files.
+    Example(ExampleArgs),
+}
+
+#[derive(Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    source: ModelSource,
+    /// Also write the information as JSON.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    source: ModelSource,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// File stem of the written files (default: the model name).
+    #[arg(long, value_name = "STEM")]
+    name: Option<String>,
+}
+
+#[derive(Args)]
+pub struct ExampleArgs {
+    /// hoffmann or two-mode.
+    name: String,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Override a parameter, e.g. --set k1=1.2e5 (hoffmann: m, k1, k2, k3,
+    /// alpha1, alpha2 [deg], c, knl, load, mu).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn run(cmd: ModelCommand) -> CmdResult {
+    match cmd {
+        ModelCommand::Info(a) => info(a),
+        ModelCommand::Export(a) => {
+            let model = a.source.load()?;
+            let stem = a.name.unwrap_or_else(|| stem_of(&model));
+            write(&model, &a.out, &stem)
+        }
+        ModelCommand::Example(a) => {
+            let model = example(&a.name, &a.set)?;
+            write(&model, &a.out, &a.name)
+        }
+    }
+}
+
+fn stem_of(model: &Model) -> String {
+    let s: String = model
+        .name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .collect();
+    if s.is_empty() {
+        "model".into()
+    } else {
+        s
+    }
+}
+
+fn write(model: &Model, out: &std::path::Path, stem: &str) -> CmdResult {
+    let w = format::write_model(model, out, stem)
+        .map_err(|e| Failure::io(anyhow::anyhow!("cannot write the model into {}: {e}", out.display())))?;
+    println!("wrote {}", w.toml.display());
+    for m in &w.matrices {
+        println!("wrote {}", m.display());
+    }
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct Info<'a> {
+    name: &'a str,
+    dofs: usize,
+    nonlinear_dofs: usize,
+    linear_dofs: usize,
+    contacts: usize,
+    mu: f64,
+    damping: String,
+    total_load: f64,
+    checks: Vec<checks::Check>,
+}
+
+fn info(a: InfoArgs) -> CmdResult {
+    let model = a.source.load()?;
+    let nl = model.nonlinear_dof_list().len();
+    let damping = match &model.damping {
+        Damping::Matrix(_) => "matrix".to_string(),
+        Damping::Rayleigh { alpha, beta } => format!("Rayleigh α = {alpha:e} s, β = {beta:e} 1/s"),
+    };
+    let total_load: f64 = model.load.iter().map(|l| l.1).sum();
+    println!("model       {} ({})", if model.name.is_empty() { "(unnamed)" } else { &model.name }, a.source.describe());
+    println!("dofs        {} = {} nonlinear + {} linear", model.dofs(), nl, model.dofs() - nl);
+    println!("friction    μ = {}", model.mu);
+    println!("damping     {damping}");
+    println!("load        {} dofs, total {:.6e} N", model.load.len(), total_load);
+    for (d, v) in &model.load {
+        println!("            dof {d:>5}  {v:>14.6e} N");
+    }
+    println!("contacts    {}", model.contacts.len());
+    if !model.contacts.is_empty() {
+        println!("            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11} {:>11} {:>4} {:>10}", "#", "pad_n", "disc_n", "pad_t", "disc_t", "kl [N/m]", "knl [N/m³]", "sgn", "gap [m]");
+        let g = |d: Option<usize>| d.map_or("ground".to_string(), |d| d.to_string());
+        for (i, c) in model.contacts.iter().enumerate() {
+            println!(
+                "            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11.4e} {:>11.4e} {:>+4} {:>10.3e}",
+                i,
+                c.pad_normal,
+                g(c.disc_normal),
+                c.pad_tangent,
+                g(c.disc_tangent),
+                c.kl,
+                c.knl,
+                c.sliding as i32,
+                c.gap
+            );
+        }
+    }
+    let checks = checks::run(&model);
+    println!("checks");
+    for c in &checks {
+        let tag = match c.severity {
+            Severity::Pass => "pass",
+            Severity::Warn => "WARN",
+            Severity::Fail => "FAIL",
+        };
+        println!("  [{tag}] {:<24} {}", c.name, c.detail);
+        if let (Some(h), true) = (c.hint, c.severity != Severity::Pass) {
+            println!("         fix: {h}");
+        }
+    }
+    if let Some(p) = &a.json {
+        write_json(
+            p,
+            &Info {
+                name: &model.name,
+                dofs: model.dofs(),
+                nonlinear_dofs: nl,
+                linear_dofs: model.dofs() - nl,
+                contacts: model.contacts.len(),
+                mu: model.mu,
+                damping,
+                total_load,
+                checks,
+            },
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,23 @@
+//! # squeal
+//!
+//! Nonlinear steady-state vibration of friction-excited structures — disc brake
+//! squeal — following the Generalized Constrained Harmonic Balance Method paper
+//! (`paper/gchbm-brake-squeal.md`; equation numbers refer to it) and the project
+//! contract in `SPEC.md`.
+//!
+//! The modules follow the pipeline of SPEC §1:
+//! - [`model`]: the reduced model and its interchange format (SPEC §2),
+//!   built-in lumped examples;
+//! - [`nonlinear`]: nonlinear force laws, the contact and friction of eqs. (2)–(3);
+//! - [`statics`]: the sliding equilibrium of eq. (4);
+//! - [`stability`]: complex eigenvalue analysis (eqs. 6–8), mode tracking and
+//!   Hopf points versus μ;
+//! - [`report`]: figures and tables;
+//! - [`atomic_file`]: result files written atomically.
+
+pub mod atomic_file;
+pub mod model;
+pub mod nonlinear;
+pub mod report;
+pub mod stability;
+pub mod statics;

@@ -1,0 +1,363 @@
+//! The interchange format of SPEC §2: a TOML file plus Matrix Market files beside
+//! it. [`read_model`] checks every field and names the file and the field of the
+//! first problem; [`write_model`] writes the exact same model back (matrices in
+//! the shortest round-trip decimal form, so a model read back is bit-identical).
+
+use std::collections::HashSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use faer::Mat;
+use serde::{Deserialize, Serialize};
+
+use super::checks::{self, Severity};
+use super::matrix_market::{self, Layout};
+use super::{Contact, Damping, Model, ModelError};
+use crate::atomic_file;
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    model: RawModel,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    load: Option<RawLoad>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    friction: Option<RawFriction>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    contact: Vec<RawContact>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    nonlinear: Option<RawNonlinear>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    #[serde(default)]
+    name: String,
+    dofs: i64,
+    mass: String,
+    stiffness: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    damping: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rayleigh: Option<RawRayleigh>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRayleigh {
+    alpha: f64,
+    beta: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLoad {
+    dofs: Vec<i64>,
+    values: Vec<f64>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFriction {
+    mu: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawContact {
+    pad_normal: i64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    disc_normal: Option<i64>,
+    pad_tangent: i64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    disc_tangent: Option<i64>,
+    kl: f64,
+    knl: f64,
+    sliding: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    gap: Option<f64>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNonlinear {
+    dofs: Vec<i64>,
+}
+
+/// Checks a dof index from field `field` against the model size.
+fn dof(file: &Path, field: &str, value: i64, n: usize) -> Result<usize, ModelError> {
+    if value < 0 || value as u64 >= n as u64 {
+        return Err(ModelError::new(
+            file,
+            Some(field),
+            format!("dof {value} is out of range: this model has dofs 0..{} (0-based)", n - 1),
+        )
+        .with_hint("dof indices are 0-based and must be below [model] dofs"));
+    }
+    Ok(value as usize)
+}
+
+fn finite(file: &Path, field: &str, value: f64) -> Result<f64, ModelError> {
+    if !value.is_finite() {
+        return Err(ModelError::new(file, Some(field), format!("value {value} is not a finite number")));
+    }
+    Ok(value)
+}
+
+/// Reads one matrix file named by field `field` of the model file.
+fn read_matrix(model_file: &Path, field: &str, name: &str, n: usize) -> Result<Mat<f64>, ModelError> {
+    let dir = model_file.parent().unwrap_or(Path::new("."));
+    let path = dir.join(name);
+    let bytes = fs::read(&path).map_err(|e| {
+        ModelError::new(model_file, Some(field), format!("cannot read matrix file {}: {e}", path.display()))
+            .with_hint("matrix paths are relative to the model file's folder")
+    })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| ModelError::new(&path, None, "not a text file (invalid UTF-8)").with_hint("give a Matrix Market (.mtx) text file"))?;
+    let m = matrix_market::parse_matrix_market(&text).map_err(|e| {
+        let line = e.line.map(|l| format!("line {l}"));
+        ModelError::new(&path, line.as_deref(), e.message.clone())
+            .with_hint(format!("{field} must name a real Matrix Market file (coordinate or array, general or symmetric)"))
+    })?;
+    if m.nrows() != n || m.ncols() != n {
+        return Err(ModelError::new(
+            &path,
+            None,
+            format!("matrix is {}×{} but [model] dofs = {n}", m.nrows(), m.ncols()),
+        )
+        .with_hint(format!("{field} must be a {n}×{n} matrix, or [model] dofs must match it")));
+    }
+    Ok(m)
+}
+
+/// Reads a model file (TOML) and the matrices it names, checking every field.
+pub fn read_model(path: &Path) -> Result<Model, ModelError> {
+    let text = fs::read_to_string(path).map_err(|e| {
+        ModelError::new(path, None, format!("cannot read model file: {e}")).with_hint("give the path of a model .toml file")
+    })?;
+    parse_model(&text, path)
+}
+
+/// Parses model TOML `text`; matrix files are looked up beside `path`.
+pub fn parse_model(text: &str, path: &Path) -> Result<Model, ModelError> {
+    let raw: RawFile = toml::from_str(text).map_err(|e| {
+        let msg = e.message().to_string();
+        let where_ = e.span().map(|s| {
+            let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+            format!("line {line}")
+        });
+        ModelError::new(path, where_.as_deref(), msg).with_hint("see the model format in docs/model-format.md")
+    })?;
+    let f = path;
+    let rm = &raw.model;
+    if rm.dofs <= 0 || rm.dofs as u64 > matrix_market::MAX_DIM as u64 {
+        return Err(ModelError::new(f, Some("model.dofs"), format!("dofs = {} must be between 1 and {}", rm.dofs, matrix_market::MAX_DIM)));
+    }
+    let n = rm.dofs as usize;
+
+    let mut load = Vec::new();
+    if let Some(l) = &raw.load {
+        if l.dofs.len() != l.values.len() {
+            return Err(ModelError::new(
+                f,
+                Some("load.values"),
+                format!("{} values for {} dofs", l.values.len(), l.dofs.len()),
+            )
+            .with_hint("give one value per entry of load.dofs"));
+        }
+        let mut seen = HashSet::new();
+        for (k, (&d, &v)) in l.dofs.iter().zip(&l.values).enumerate() {
+            let d = dof(f, &format!("load.dofs[{k}]"), d, n)?;
+            if !seen.insert(d) {
+                return Err(ModelError::new(f, Some(&format!("load.dofs[{k}]")), format!("dof {d} is loaded twice"))
+                    .with_hint("give each loaded dof once, with the total force"));
+            }
+            load.push((d, finite(f, &format!("load.values[{k}]"), v)?));
+        }
+    }
+
+    let mu = match &raw.friction {
+        Some(fr) => {
+            let mu = finite(f, "friction.mu", fr.mu)?;
+            if mu < 0.0 {
+                return Err(ModelError::new(f, Some("friction.mu"), format!("μ = {mu} is negative"))
+                    .with_hint("the friction coefficient must be ≥ 0; reverse `sliding` to reverse the friction force"));
+            }
+            mu
+        }
+        None => 0.0,
+    };
+
+    let mut contacts = Vec::with_capacity(raw.contact.len());
+    for (i, c) in raw.contact.iter().enumerate() {
+        let fld = |name: &str| format!("contact[{i}].{name}");
+        let contact = Contact {
+            pad_normal: dof(f, &fld("pad_normal"), c.pad_normal, n)?,
+            disc_normal: c.disc_normal.map(|d| dof(f, &fld("disc_normal"), d, n)).transpose()?,
+            pad_tangent: dof(f, &fld("pad_tangent"), c.pad_tangent, n)?,
+            disc_tangent: c.disc_tangent.map(|d| dof(f, &fld("disc_tangent"), d, n)).transpose()?,
+            kl: finite(f, &fld("kl"), c.kl)?,
+            knl: finite(f, &fld("knl"), c.knl)?,
+            sliding: finite(f, &fld("sliding"), c.sliding)?,
+            gap: finite(f, &fld("gap"), c.gap.unwrap_or(0.0))?,
+        };
+        if contact.kl <= 0.0 {
+            return Err(ModelError::new(f, Some(&fld("kl")), format!("kl = {} must be positive", contact.kl))
+                .with_hint("the linear contact stiffness is a penalty: give a positive value in N/m"));
+        }
+        if contact.knl < 0.0 {
+            return Err(ModelError::new(f, Some(&fld("knl")), format!("knl = {} must be ≥ 0", contact.knl))
+                .with_hint("a softening cubic term makes the contact law non-monotone; give knl ≥ 0 in N/m³"));
+        }
+        if contact.sliding != 1.0 && contact.sliding != -1.0 {
+            return Err(ModelError::new(f, Some(&fld("sliding")), format!("sliding = {} must be +1 or -1", contact.sliding)));
+        }
+        let d = contact.dofs();
+        let unique: HashSet<_> = d.iter().collect();
+        if unique.len() != d.len() {
+            return Err(ModelError::new(f, Some(&format!("contact[{i}]")), format!("the element uses a dof twice: {d:?}"))
+                .with_hint("pad_normal, disc_normal, pad_tangent and disc_tangent must be four different dofs"));
+        }
+        contacts.push(contact);
+    }
+
+    let nonlinear_dofs = match &raw.nonlinear {
+        Some(nl) => {
+            let mut v = Vec::with_capacity(nl.dofs.len());
+            let mut seen = HashSet::new();
+            for (k, &d) in nl.dofs.iter().enumerate() {
+                let d = dof(f, &format!("nonlinear.dofs[{k}]"), d, n)?;
+                if !seen.insert(d) {
+                    return Err(ModelError::new(f, Some(&format!("nonlinear.dofs[{k}]")), format!("dof {d} is listed twice")));
+                }
+                v.push(d);
+            }
+            for (i, c) in contacts.iter().enumerate() {
+                if let Some(&missing) = c.dofs().iter().find(|d| !seen.contains(d)) {
+                    return Err(ModelError::new(f, Some("nonlinear.dofs"), format!("dof {missing} of contact[{i}] is missing"))
+                        .with_hint("the nonlinear dofs must include every dof of every contact element (or omit [nonlinear])"));
+                }
+            }
+            Some(v)
+        }
+        None => None,
+    };
+
+    let damping = match (&rm.damping, &rm.rayleigh) {
+        (Some(_), Some(_)) => {
+            return Err(ModelError::new(f, Some("model.damping"), "both `damping` and `rayleigh` are given")
+                .with_hint("give either a damping matrix file or Rayleigh coefficients, not both"))
+        }
+        (None, None) => {
+            return Err(ModelError::new(f, Some("model.damping"), "no damping given")
+                .with_hint("add `damping = \"D.mtx\"` or `rayleigh = { alpha = 0.0, beta = 0.0 }` (for an undamped model)"))
+        }
+        (None, Some(r)) => {
+            let alpha = finite(f, "model.rayleigh.alpha", r.alpha)?;
+            let beta = finite(f, "model.rayleigh.beta", r.beta)?;
+            if alpha < 0.0 || beta < 0.0 {
+                return Err(ModelError::new(f, Some("model.rayleigh"), format!("alpha = {alpha}, beta = {beta}: both must be ≥ 0")));
+            }
+            Damping::Rayleigh { alpha, beta }
+        }
+        (Some(d), None) => Damping::Matrix(read_matrix(f, "model.damping", d, n)?),
+    };
+    let mass = read_matrix(f, "model.mass", &rm.mass, n)?;
+    let stiffness = read_matrix(f, "model.stiffness", &rm.stiffness, n)?;
+
+    let model = Model {
+        name: rm.name.clone(),
+        mass,
+        stiffness,
+        damping,
+        load,
+        mu,
+        contacts,
+        nonlinear_dofs,
+    };
+    // Matrix properties the solvers rely on (M symmetric positive definite).
+    let dir = f.parent().unwrap_or(Path::new("."));
+    for c in checks::run(&model) {
+        if c.severity == Severity::Fail {
+            let (file, field) = match c.field {
+                "model.mass" => (dir.join(&rm.mass), "model.mass"),
+                "model.stiffness" => (dir.join(&rm.stiffness), "model.stiffness"),
+                "model.damping" => (dir.join(rm.damping.as_deref().unwrap_or("")), "model.damping"),
+                other => (f.to_path_buf(), other),
+            };
+            return Err(ModelError::new(file, Some(field), c.detail.clone()).with_hint(c.hint.unwrap_or("")));
+        }
+    }
+    Ok(model)
+}
+
+/// The files of a written model.
+#[derive(Clone, Debug)]
+pub struct WrittenModel {
+    pub toml: PathBuf,
+    pub matrices: Vec<PathBuf>,
+}
+
+/// Writes `model` into `dir` as `<stem>.toml` with `<stem>_M.mtx`, `<stem>_K.mtx`
+/// (and `<stem>_D.mtx` for a damping matrix). Exactly symmetric matrices are
+/// written in symmetric coordinate form. Every file is written atomically.
+pub fn write_model(model: &Model, dir: &Path, stem: &str) -> std::io::Result<WrittenModel> {
+    fs::create_dir_all(dir)?;
+    let mut matrices = Vec::new();
+    let mut write_mat = |suffix: &str, m: &Mat<f64>| -> std::io::Result<String> {
+        let name = format!("{stem}_{suffix}.mtx");
+        let path = dir.join(&name);
+        let sym = matrix_market::is_exactly_symmetric(m.as_ref());
+        atomic_file::write_atomic(&path, |w| matrix_market::write_matrix_market(w, m.as_ref(), Layout::Coordinate, sym))?;
+        matrices.push(path);
+        Ok(name)
+    };
+    let mass = write_mat("M", &model.mass)?;
+    let stiffness = write_mat("K", &model.stiffness)?;
+    let (damping, rayleigh) = match &model.damping {
+        Damping::Matrix(d) => (Some(write_mat("D", d)?), None),
+        Damping::Rayleigh { alpha, beta } => (None, Some(RawRayleigh { alpha: *alpha, beta: *beta })),
+    };
+    let raw = RawFile {
+        model: RawModel {
+            name: model.name.clone(),
+            dofs: model.dofs() as i64,
+            mass,
+            stiffness,
+            damping,
+            rayleigh,
+        },
+        load: (!model.load.is_empty()).then(|| RawLoad {
+            dofs: model.load.iter().map(|l| l.0 as i64).collect(),
+            values: model.load.iter().map(|l| l.1).collect(),
+        }),
+        friction: Some(RawFriction { mu: model.mu }),
+        contact: model
+            .contacts
+            .iter()
+            .map(|c| RawContact {
+                pad_normal: c.pad_normal as i64,
+                disc_normal: c.disc_normal.map(|d| d as i64),
+                pad_tangent: c.pad_tangent as i64,
+                disc_tangent: c.disc_tangent.map(|d| d as i64),
+                kl: c.kl,
+                knl: c.knl,
+                sliding: c.sliding,
+                gap: (c.gap != 0.0).then_some(c.gap),
+            })
+            .collect(),
+        nonlinear: model.nonlinear_dofs.as_ref().map(|d| RawNonlinear {
+            dofs: d.iter().map(|&x| x as i64).collect(),
+        }),
+    };
+    let body = toml::to_string(&raw).map_err(std::io::Error::other)?;
+    let text = format!(
+        "# squeal reduced model (SPEC §2): {} dofs, {} contact elements.\n# Matrices beside this file in Matrix Market format; dofs are 0-based.\n\n{body}",
+        model.dofs(),
+        model.contacts.len()
+    );
+    let toml_path = dir.join(format!("{stem}.toml"));
+    atomic_file::write_bytes_atomic(&toml_path, text.as_bytes())?;
+    Ok(WrittenModel { toml: toml_path, matrices })
+}

@@ -1,0 +1,218 @@
+//! Nonlinear forces F_nl(u, u̇) of eq. (1), shared by the statics, the complex
+//! eigenvalue analysis, the harmonic balance (through its AFT) and the time
+//! integrator.
+//!
+//! A force is a sum of small *elements*, each acting on a few dofs: it gathers its
+//! local displacements and velocities, returns local forces and exact local
+//! tangents, and the assembly scatters them. Any law plugs in by implementing
+//! [`ForceElement`]: the contact and friction law of eqs. (2)–(3)
+//! ([`contact::ContactElement`]) and the van der Pol damping of the test
+//! oscillators ([`van_der_pol::VanDerPolDamping`]) are two such laws.
+
+pub mod contact;
+pub mod van_der_pol;
+
+use faer::Mat;
+
+/// The scalar-gap structure of an element whose force is
+/// `F_local = b · f(δ)` with `δ = a · u_local − gap` (a contact element): it lets
+/// the harmonic balance condense the problem onto the gaps (SPEC §4).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalarGap {
+    /// δ = Σ a_i u_i − gap over the element's local dofs.
+    pub a: Vec<f64>,
+    /// The local force is b · f(δ).
+    pub b: Vec<f64>,
+    pub gap: f64,
+}
+
+/// One nonlinear force element on a few dofs.
+pub trait ForceElement: Send + Sync + std::fmt::Debug {
+    /// Global dofs of the element, in its local order.
+    fn dofs(&self) -> &[usize];
+
+    /// Whether the force depends on velocities (false: `dfdv` is always zero).
+    fn uses_velocity(&self) -> bool {
+        false
+    }
+
+    /// Local forces `f` (added to F_nl) from local displacements `u` and
+    /// velocities `v`. `f` is overwritten.
+    fn force(&self, u: &[f64], v: &[f64], f: &mut [f64]);
+
+    /// Local forces and exact local tangents ∂f/∂u and ∂f/∂v, row-major n×n with
+    /// n = `dofs().len()`. All outputs are overwritten.
+    fn tangent(&self, u: &[f64], v: &[f64], f: &mut [f64], dfdu: &mut [f64], dfdv: &mut [f64]);
+
+    /// The scalar-gap structure, when the element has one.
+    fn scalar_gap(&self) -> Option<ScalarGap> {
+        None
+    }
+}
+
+/// The assembled nonlinear force of a model: a list of elements on `n` dofs.
+#[derive(Debug)]
+pub struct NonlinearForces {
+    n: usize,
+    elements: Vec<Box<dyn ForceElement>>,
+    max_local: usize,
+}
+
+/// Scratch space for gather/scatter: sized once, so evaluation loops allocate
+/// nothing. Needs 4·m + 2·m² doubles for the largest element size m.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    f: Vec<f64>,
+    dfdu: Vec<f64>,
+    dfdv: Vec<f64>,
+}
+
+impl NonlinearForces {
+    /// No elements on `n` dofs.
+    pub fn new(n: usize) -> Self {
+        NonlinearForces {
+            n,
+            elements: Vec::new(),
+            max_local: 0,
+        }
+    }
+
+    /// Adds an element. Panics if one of its dofs is out of range (a programming
+    /// error: models are validated before forces are built).
+    pub fn push(&mut self, e: Box<dyn ForceElement>) {
+        assert!(e.dofs().iter().all(|&d| d < self.n), "element dof out of range");
+        self.max_local = self.max_local.max(e.dofs().len());
+        self.elements.push(e);
+    }
+
+    /// Number of dofs of the model.
+    pub fn dofs(&self) -> usize {
+        self.n
+    }
+
+    /// The elements.
+    pub fn elements(&self) -> &[Box<dyn ForceElement>] {
+        &self.elements
+    }
+
+    /// Whether any element depends on velocity.
+    pub fn uses_velocity(&self) -> bool {
+        self.elements.iter().any(|e| e.uses_velocity())
+    }
+
+    /// Scratch space for [`Self::eval`] and [`Self::tangent`].
+    pub fn workspace(&self) -> Workspace {
+        let m = self.max_local;
+        Workspace {
+            u: vec![0.0; m],
+            v: vec![0.0; m],
+            f: vec![0.0; m],
+            dfdu: vec![0.0; m * m],
+            dfdv: vec![0.0; m * m],
+        }
+    }
+
+    fn gather(e: &dyn ForceElement, u: &[f64], v: &[f64], ws: &mut Workspace) -> usize {
+        let d = e.dofs();
+        for (k, &g) in d.iter().enumerate() {
+            ws.u[k] = u[g];
+            ws.v[k] = if v.is_empty() { 0.0 } else { v[g] };
+        }
+        d.len()
+    }
+
+    /// F_nl(u, v), overwriting `out` (length n). `v` may be empty when no element
+    /// uses velocity (it is then taken as zero).
+    pub fn eval(&self, u: &[f64], v: &[f64], out: &mut [f64], ws: &mut Workspace) {
+        out.fill(0.0);
+        for e in &self.elements {
+            let m = Self::gather(e.as_ref(), u, v, ws);
+            e.force(&ws.u[..m], &ws.v[..m], &mut ws.f[..m]);
+            for (k, &g) in e.dofs().iter().enumerate() {
+                out[g] += ws.f[k];
+            }
+        }
+    }
+
+    /// F_nl(u, v) and its tangents ∂F/∂u, ∂F/∂v, overwriting all outputs. `dfdv`
+    /// may be `None` when the caller needs no velocity tangent.
+    pub fn tangent(
+        &self,
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+        dfdu: &mut Mat<f64>,
+        mut dfdv: Option<&mut Mat<f64>>,
+        ws: &mut Workspace,
+    ) {
+        out.fill(0.0);
+        dfdu.fill(0.0);
+        if let Some(c) = dfdv.as_deref_mut() {
+            c.fill(0.0);
+        }
+        for e in &self.elements {
+            let m = Self::gather(e.as_ref(), u, v, ws);
+            e.tangent(
+                &ws.u[..m],
+                &ws.v[..m],
+                &mut ws.f[..m],
+                &mut ws.dfdu[..m * m],
+                &mut ws.dfdv[..m * m],
+            );
+            let d = e.dofs();
+            for (r, &gr) in d.iter().enumerate() {
+                out[gr] += ws.f[r];
+                for (c, &gc) in d.iter().enumerate() {
+                    dfdu[(gr, gc)] += ws.dfdu[r * m + c];
+                }
+            }
+            if let Some(cm) = dfdv.as_deref_mut() {
+                for (r, &gr) in d.iter().enumerate() {
+                    for (c, &gc) in d.iter().enumerate() {
+                        cm[(gr, gc)] += ws.dfdv[r * m + c];
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod fd {
+    //! Finite-difference checks of element tangents, shared by the law tests.
+    use super::ForceElement;
+
+    /// Max abs difference between the analytic tangents and central differences
+    /// with step `h`, relative to the largest tangent entry (or 1).
+    pub fn tangent_error(e: &dyn ForceElement, u: &[f64], v: &[f64], h: f64) -> f64 {
+        let m = e.dofs().len();
+        let (mut f, mut ku, mut kv) = (vec![0.0; m], vec![0.0; m * m], vec![0.0; m * m]);
+        e.tangent(u, v, &mut f, &mut ku, &mut kv);
+        let mut f0 = vec![0.0; m];
+        e.force(u, v, &mut f0);
+        let mut err: f64 = f.iter().zip(&f0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let scale = ku.iter().chain(&kv).map(|x| x.abs()).fold(1.0, f64::max);
+        let (mut fp, mut fm) = (vec![0.0; m], vec![0.0; m]);
+        for c in 0..m {
+            for (which, tan) in [(0, &ku), (1, &kv)] {
+                let (mut up, mut um, mut vp, mut vm) = (u.to_vec(), u.to_vec(), v.to_vec(), v.to_vec());
+                if which == 0 {
+                    up[c] += h;
+                    um[c] -= h;
+                } else {
+                    vp[c] += h;
+                    vm[c] -= h;
+                }
+                e.force(&up, &vp, &mut fp);
+                e.force(&um, &vm, &mut fm);
+                for r in 0..m {
+                    let d = (fp[r] - fm[r]) / (2.0 * h);
+                    err = err.max((d - tan[r * m + c]).abs() / scale);
+                }
+            }
+        }
+        err
+    }
+}

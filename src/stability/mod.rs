@@ -1,0 +1,12 @@
+//! Stability of the sliding equilibrium: the complex eigenvalue analysis of
+//! eqs. (6)–(8) ([`cea`]), mode tracking along μ ([`tracking`], with the
+//! assignment solver in [`assignment`]) and the μ sweep with Hopf points
+//! ([`sweep`]).
+
+pub mod assignment;
+pub mod cea;
+pub mod sweep;
+pub mod tracking;
+
+pub use cea::{mac, ComplexMode, FirstOrder, Spectrum};
+pub use sweep::{sweep, Branch, Crossing, HopfPoint, SweepOptions, SweepResult};

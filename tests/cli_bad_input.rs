@@ -1,0 +1,253 @@
+//! Bad input (SPEC §7): each case exits with code 2, names the file and the
+//! field, never panics and leaves no result file behind.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const GOOD_TOML: &str = r#"
+[model]
+name = "t"
+dofs = 2
+mass = "M.mtx"
+stiffness = "K.mtx"
+damping = "D.mtx"
+
+[load]
+dofs = [1]
+values = [100.0]
+
+[friction]
+mu = 0.3
+
+[[contact]]
+pad_normal = 1
+pad_tangent = 0
+kl = 1.0e5
+knl = 0.0
+sliding = 1
+"#;
+
+const EYE: &str = "%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n1 1 1.0\n2 2 1.0\n";
+const K: &str = "%%MatrixMarket matrix coordinate real symmetric\n2 2 3\n1 1 1.3e5\n2 1 1.6e4\n2 2 1.7e4\n";
+const D: &str = "%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 2.0\n2 2 2.0\n";
+
+struct Case {
+    dir: tempfile::TempDir,
+}
+
+impl Case {
+    /// A model folder with the good files, then `edit` applied to (toml, M, K, D).
+    fn new(edit: impl FnOnce(&mut String, &mut String, &mut String, &mut String)) -> Self {
+        let (mut t, mut m, mut k, mut d) = (GOOD_TOML.to_string(), EYE.to_string(), K.to_string(), D.to_string());
+        edit(&mut t, &mut m, &mut k, &mut d);
+        let dir = tempfile::tempdir().unwrap();
+        fs::write(dir.path().join("model.toml"), t).unwrap();
+        fs::write(dir.path().join("M.mtx"), m).unwrap();
+        fs::write(dir.path().join("K.mtx"), k).unwrap();
+        fs::write(dir.path().join("D.mtx"), d).unwrap();
+        Case { dir }
+    }
+    fn model(&self) -> PathBuf {
+        self.dir.path().join("model.toml")
+    }
+}
+
+fn squeal(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_squeal")).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    (out.status.code().unwrap_or(-1), stderr)
+}
+
+/// Runs `squeal stability MODEL --out OUT` and asserts exit 2, the phrases in
+/// the message, and that OUT holds no file.
+fn expect_rejected(model: &Path, extra: &[&str], phrases: &[&str]) {
+    let out = tempfile::tempdir().unwrap();
+    let outdir = out.path().join("results");
+    let mut args = vec!["stability", model.to_str().unwrap(), "--mu", "0:0.5:0.1", "--out", outdir.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let (code, err) = squeal(&args);
+    assert_eq!(code, 2, "exit code for {phrases:?}: {err}");
+    for p in phrases {
+        assert!(err.contains(p), "message lacks `{p}`:\n{err}");
+    }
+    let left = if outdir.exists() { fs::read_dir(&outdir).unwrap().count() } else { 0 };
+    assert_eq!(left, 0, "result files were left in {}", outdir.display());
+    // `model info` rejects it the same way.
+    if extra.is_empty() {
+        let (code, _) = squeal(&["model", "info", model.to_str().unwrap()]);
+        assert_eq!(code, 2);
+    }
+}
+
+#[test]
+fn good_model_is_accepted() {
+    let c = Case::new(|_, _, _, _| {});
+    let out = tempfile::tempdir().unwrap();
+    let (code, err) = squeal(&["stability", c.model().to_str().unwrap(), "--mu", "0:0.5:0.1", "--out", out.path().to_str().unwrap(), "-q"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.path().join("stability.json").exists());
+}
+
+#[test]
+fn missing_model_file() {
+    expect_rejected(Path::new("/nonexistent/model.toml"), &[], &["/nonexistent/model.toml", "cannot read model file"]);
+}
+
+#[test]
+fn toml_syntax_error() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("dofs = 2", "dofs = = 2"));
+    expect_rejected(&c.model(), &[], &["model.toml", "line 4"]);
+}
+
+#[test]
+fn missing_field() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("stiffness = \"K.mtx\"\n", ""));
+    expect_rejected(&c.model(), &[], &["model.toml", "stiffness"]);
+}
+
+#[test]
+fn unknown_field_is_a_typo() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("stiffness =", "stifness ="));
+    expect_rejected(&c.model(), &[], &["model.toml", "stifness"]);
+}
+
+#[test]
+fn zero_dofs() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("dofs = 2", "dofs = 0"));
+    expect_rejected(&c.model(), &[], &["model.toml", "model.dofs"]);
+}
+
+#[test]
+fn missing_matrix_file() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("\"M.mtx\"", "\"Mass.mtx\""));
+    expect_rejected(&c.model(), &[], &["model.toml", "model.mass", "Mass.mtx"]);
+}
+
+#[test]
+fn wrong_matrix_size() {
+    let c = Case::new(|_, m, _, _| *m = "%%MatrixMarket matrix coordinate real symmetric\n3 3 3\n1 1 1\n2 2 1\n3 3 1\n".into());
+    expect_rejected(&c.model(), &[], &["M.mtx", "3×3", "dofs = 2"]);
+}
+
+#[test]
+fn non_numeric_matrix_entry() {
+    let c = Case::new(|_, _, k, _| *k = k.replace("1.6e4", "1.6e4x"));
+    expect_rejected(&c.model(), &[], &["K.mtx", "line 4"]);
+}
+
+#[test]
+fn nan_matrix_entry() {
+    let c = Case::new(|_, _, k, _| *k = k.replace("1.7e4", "nan"));
+    expect_rejected(&c.model(), &[], &["K.mtx", "line 5"]);
+}
+
+#[test]
+fn non_symmetric_mass() {
+    let c = Case::new(|_, m, _, _| *m = "%%MatrixMarket matrix coordinate real general\n2 2 3\n1 1 1.0\n2 2 1.0\n1 2 0.5\n".into());
+    expect_rejected(&c.model(), &[], &["M.mtx", "model.mass", "symmetric"]);
+}
+
+#[test]
+fn indefinite_mass() {
+    let c = Case::new(|_, m, _, _| *m = "%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n1 1 1.0\n2 2 -1.0\n".into());
+    expect_rejected(&c.model(), &[], &["M.mtx", "model.mass", "indefinite"]);
+}
+
+#[test]
+fn dof_out_of_range() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("pad_normal = 1", "pad_normal = 7"));
+    expect_rejected(&c.model(), &[], &["model.toml", "contact[0].pad_normal", "out of range"]);
+}
+
+#[test]
+fn negative_dof() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("dofs = [1]", "dofs = [-1]"));
+    expect_rejected(&c.model(), &[], &["model.toml", "load.dofs[0]", "out of range"]);
+}
+
+#[test]
+fn dof_repeated_in_contact() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("pad_tangent = 0", "pad_tangent = 1"));
+    expect_rejected(&c.model(), &[], &["model.toml", "contact[0]", "twice"]);
+}
+
+#[test]
+fn negative_mu_in_file() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("mu = 0.3", "mu = -0.3"));
+    expect_rejected(&c.model(), &[], &["model.toml", "friction.mu", "negative"]);
+}
+
+#[test]
+fn negative_contact_stiffness() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("kl = 1.0e5", "kl = -1.0e5"));
+    expect_rejected(&c.model(), &[], &["model.toml", "contact[0].kl"]);
+}
+
+#[test]
+fn bad_sliding_sign() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("sliding = 1", "sliding = 0.5"));
+    expect_rejected(&c.model(), &[], &["model.toml", "contact[0].sliding", "+1 or -1"]);
+}
+
+#[test]
+fn infinite_load() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("values = [100.0]", "values = [inf]"));
+    expect_rejected(&c.model(), &[], &["model.toml", "load.values[0]", "finite"]);
+}
+
+#[test]
+fn load_length_mismatch() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("values = [100.0]", "values = [100.0, 3.0]"));
+    expect_rejected(&c.model(), &[], &["model.toml", "load.values"]);
+}
+
+#[test]
+fn both_damping_forms() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("damping = \"D.mtx\"", "damping = \"D.mtx\"\nrayleigh = { alpha = 0.0, beta = 1.0 }"));
+    expect_rejected(&c.model(), &[], &["model.toml", "model.damping", "both"]);
+}
+
+#[test]
+fn no_damping() {
+    let c = Case::new(|t, _, _, _| *t = t.replace("damping = \"D.mtx\"\n", ""));
+    expect_rejected(&c.model(), &[], &["model.toml", "model.damping", "rayleigh"]);
+}
+
+#[test]
+fn nonlinear_dofs_missing_a_contact_dof() {
+    let c = Case::new(|t, _, _, _| t.push_str("\n[nonlinear]\ndofs = [1]\n"));
+    expect_rejected(&c.model(), &[], &["model.toml", "nonlinear.dofs", "dof 0"]);
+}
+
+#[test]
+fn unsupported_matrix_market_kind() {
+    let c = Case::new(|_, _, _, d| *d = d.replace("real general", "complex general"));
+    expect_rejected(&c.model(), &[], &["D.mtx", "complex"]);
+}
+
+#[test]
+fn bad_mu_grid() {
+    let c = Case::new(|_, _, _, _| {});
+    for (grid, phrase) in [("1:0:0.1", "STOP is below START"), ("a:b:c", "not numbers"), ("-0.1:0.5:0.1", "≥ 0"), ("0:1:0", "STEP must be positive")] {
+        let out = tempfile::tempdir().unwrap();
+        let (code, err) = squeal(&["stability", c.model().to_str().unwrap(), "--mu", grid, "--out", out.path().to_str().unwrap()]);
+        assert_eq!(code, 2, "{grid}: {err}");
+        assert!(err.contains("--mu") && err.contains(phrase), "{grid}: {err}");
+        assert_eq!(fs::read_dir(out.path()).unwrap().count(), 0);
+    }
+}
+
+#[test]
+fn unknown_example_and_parameter() {
+    let (code, err) = squeal(&["stability", "--example", "nope"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown example `nope`") && err.contains("hoffmann"), "{err}");
+    let (code, err) = squeal(&["stability", "--example", "hoffmann", "--set", "k9=1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--set k9=1") && err.contains("unknown parameter"), "{err}");
+    let (code, err) = squeal(&["stability", "--example", "hoffmann", "--set", "m=-1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("mass positive definite"), "{err}");
+}
