@@ -10,7 +10,10 @@ use squeal::statics::{solve_static, StaticOptions};
 #[test]
 fn undamped_frictionless_cea_equals_symmetric_eigenproblem() {
     let mut model = examples::two_mode();
-    model.damping = squeal::model::Damping::Rayleigh { alpha: 0.0, beta: 0.0 };
+    model.damping = squeal::model::Damping::Rayleigh {
+        alpha: 0.0,
+        beta: 0.0,
+    };
     let st = solve_static(&model, 0.0, &StaticOptions::default()).unwrap();
     let kt = &st.tangent;
     let n = model.dofs();

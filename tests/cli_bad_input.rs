@@ -39,7 +39,12 @@ struct Case {
 impl Case {
     /// A model folder with the good files, then `edit` applied to (toml, M, K, D).
     fn new(edit: impl FnOnce(&mut String, &mut String, &mut String, &mut String)) -> Self {
-        let (mut t, mut m, mut k, mut d) = (GOOD_TOML.to_string(), EYE.to_string(), K.to_string(), D.to_string());
+        let (mut t, mut m, mut k, mut d) = (
+            GOOD_TOML.to_string(),
+            EYE.to_string(),
+            K.to_string(),
+            D.to_string(),
+        );
         edit(&mut t, &mut m, &mut k, &mut d);
         let dir = tempfile::tempdir().unwrap();
         fs::write(dir.path().join("model.toml"), t).unwrap();
@@ -54,7 +59,10 @@ impl Case {
 }
 
 fn squeal(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_squeal")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_squeal"))
+        .args(args)
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     (out.status.code().unwrap_or(-1), stderr)
@@ -65,14 +73,25 @@ fn squeal(args: &[&str]) -> (i32, String) {
 fn expect_rejected(model: &Path, extra: &[&str], phrases: &[&str]) {
     let out = tempfile::tempdir().unwrap();
     let outdir = out.path().join("results");
-    let mut args = vec!["stability", model.to_str().unwrap(), "--mu", "0:0.5:0.1", "--out", outdir.to_str().unwrap()];
+    let mut args = vec![
+        "stability",
+        model.to_str().unwrap(),
+        "--mu",
+        "0:0.5:0.1",
+        "--out",
+        outdir.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     let (code, err) = squeal(&args);
     assert_eq!(code, 2, "exit code for {phrases:?}: {err}");
     for p in phrases {
         assert!(err.contains(p), "message lacks `{p}`:\n{err}");
     }
-    let left = if outdir.exists() { fs::read_dir(&outdir).unwrap().count() } else { 0 };
+    let left = if outdir.exists() {
+        fs::read_dir(&outdir).unwrap().count()
+    } else {
+        0
+    };
     assert_eq!(left, 0, "result files were left in {}", outdir.display());
     // `model info` rejects it the same way.
     if extra.is_empty() {
@@ -85,14 +104,26 @@ fn expect_rejected(model: &Path, extra: &[&str], phrases: &[&str]) {
 fn good_model_is_accepted() {
     let c = Case::new(|_, _, _, _| {});
     let out = tempfile::tempdir().unwrap();
-    let (code, err) = squeal(&["stability", c.model().to_str().unwrap(), "--mu", "0:0.5:0.1", "--out", out.path().to_str().unwrap(), "-q"]);
+    let (code, err) = squeal(&[
+        "stability",
+        c.model().to_str().unwrap(),
+        "--mu",
+        "0:0.5:0.1",
+        "--out",
+        out.path().to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.path().join("stability.json").exists());
 }
 
 #[test]
 fn missing_model_file() {
-    expect_rejected(Path::new("/nonexistent/model.toml"), &[], &["/nonexistent/model.toml", "cannot read model file"]);
+    expect_rejected(
+        Path::new("/nonexistent/model.toml"),
+        &[],
+        &["/nonexistent/model.toml", "cannot read model file"],
+    );
 }
 
 #[test]
@@ -127,7 +158,9 @@ fn missing_matrix_file() {
 
 #[test]
 fn wrong_matrix_size() {
-    let c = Case::new(|_, m, _, _| *m = "%%MatrixMarket matrix coordinate real symmetric\n3 3 3\n1 1 1\n2 2 1\n3 3 1\n".into());
+    let c = Case::new(|_, m, _, _| {
+        *m = "%%MatrixMarket matrix coordinate real symmetric\n3 3 3\n1 1 1\n2 2 1\n3 3 1\n".into()
+    });
     expect_rejected(&c.model(), &[], &["M.mtx", "3×3", "dofs = 2"]);
 }
 
@@ -145,20 +178,28 @@ fn nan_matrix_entry() {
 
 #[test]
 fn non_symmetric_mass() {
-    let c = Case::new(|_, m, _, _| *m = "%%MatrixMarket matrix coordinate real general\n2 2 3\n1 1 1.0\n2 2 1.0\n1 2 0.5\n".into());
+    let c = Case::new(|_, m, _, _| {
+        *m = "%%MatrixMarket matrix coordinate real general\n2 2 3\n1 1 1.0\n2 2 1.0\n1 2 0.5\n".into()
+    });
     expect_rejected(&c.model(), &[], &["M.mtx", "model.mass", "symmetric"]);
 }
 
 #[test]
 fn indefinite_mass() {
-    let c = Case::new(|_, m, _, _| *m = "%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n1 1 1.0\n2 2 -1.0\n".into());
+    let c = Case::new(|_, m, _, _| {
+        *m = "%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n1 1 1.0\n2 2 -1.0\n".into()
+    });
     expect_rejected(&c.model(), &[], &["M.mtx", "model.mass", "indefinite"]);
 }
 
 #[test]
 fn dof_out_of_range() {
     let c = Case::new(|t, _, _, _| *t = t.replace("pad_normal = 1", "pad_normal = 7"));
-    expect_rejected(&c.model(), &[], &["model.toml", "contact[0].pad_normal", "out of range"]);
+    expect_rejected(
+        &c.model(),
+        &[],
+        &["model.toml", "contact[0].pad_normal", "out of range"],
+    );
 }
 
 #[test]
@@ -205,7 +246,12 @@ fn load_length_mismatch() {
 
 #[test]
 fn both_damping_forms() {
-    let c = Case::new(|t, _, _, _| *t = t.replace("damping = \"D.mtx\"", "damping = \"D.mtx\"\nrayleigh = { alpha = 0.0, beta = 1.0 }"));
+    let c = Case::new(|t, _, _, _| {
+        *t = t.replace(
+            "damping = \"D.mtx\"",
+            "damping = \"D.mtx\"\nrayleigh = { alpha = 0.0, beta = 1.0 }",
+        )
+    });
     expect_rejected(&c.model(), &[], &["model.toml", "model.damping", "both"]);
 }
 
@@ -230,9 +276,21 @@ fn unsupported_matrix_market_kind() {
 #[test]
 fn bad_mu_grid() {
     let c = Case::new(|_, _, _, _| {});
-    for (grid, phrase) in [("1:0:0.1", "STOP is below START"), ("a:b:c", "not numbers"), ("-0.1:0.5:0.1", "≥ 0"), ("0:1:0", "STEP must be positive")] {
+    for (grid, phrase) in [
+        ("1:0:0.1", "STOP is below START"),
+        ("a:b:c", "not numbers"),
+        ("-0.1:0.5:0.1", "≥ 0"),
+        ("0:1:0", "STEP must be positive"),
+    ] {
         let out = tempfile::tempdir().unwrap();
-        let (code, err) = squeal(&["stability", c.model().to_str().unwrap(), "--mu", grid, "--out", out.path().to_str().unwrap()]);
+        let (code, err) = squeal(&[
+            "stability",
+            c.model().to_str().unwrap(),
+            "--mu",
+            grid,
+            "--out",
+            out.path().to_str().unwrap(),
+        ]);
         assert_eq!(code, 2, "{grid}: {err}");
         assert!(err.contains("--mu") && err.contains(phrase), "{grid}: {err}");
         assert_eq!(fs::read_dir(out.path()).unwrap().count(), 0);
@@ -243,10 +301,16 @@ fn bad_mu_grid() {
 fn unknown_example_and_parameter() {
     let (code, err) = squeal(&["stability", "--example", "nope"]);
     assert_eq!(code, 2);
-    assert!(err.contains("unknown example `nope`") && err.contains("hoffmann"), "{err}");
+    assert!(
+        err.contains("unknown example `nope`") && err.contains("hoffmann"),
+        "{err}"
+    );
     let (code, err) = squeal(&["stability", "--example", "hoffmann", "--set", "k9=1"]);
     assert_eq!(code, 2);
-    assert!(err.contains("--set k9=1") && err.contains("unknown parameter"), "{err}");
+    assert!(
+        err.contains("--set k9=1") && err.contains("unknown parameter"),
+        "{err}"
+    );
     let (code, err) = squeal(&["stability", "--example", "hoffmann", "--set", "m=-1"]);
     assert_eq!(code, 2);
     assert!(err.contains("mass positive definite"), "{err}");

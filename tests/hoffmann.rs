@@ -38,7 +38,11 @@ fn parameter_sets(seed: u64, count: usize, damped: bool) -> Vec<HoffmannParams> 
             mu: 0.3,
         };
         let (_, k12, _) = p.k_entries();
-        let mu_c = if damped { p.critical_mu_damped() } else { p.critical_mu_undamped() };
+        let mu_c = if damped {
+            p.critical_mu_damped()
+        } else {
+            p.critical_mu_undamped()
+        };
         if k12 > 0.0 && mu_c > 0.05 && mu_c < 1.5 {
             out.push(p);
         }
@@ -57,15 +61,28 @@ fn check(p: &HoffmannParams, expected: f64, tol: f64) {
     let grid: Vec<f64> = (0..=n).map(|i| hi * i as f64 / n as f64).collect();
     let r = sweep(&model, &SweepOptions::new(grid), &mut |_, _| {}).expect("sweep");
     let onsets: Vec<_> = r.hopf.iter().filter(|h| h.kind == Crossing::Onset).collect();
-    assert_eq!(onsets.len(), 1, "{p:?}: expected one Hopf point, got {:?}", r.hopf);
+    assert_eq!(
+        onsets.len(),
+        1,
+        "{p:?}: expected one Hopf point, got {:?}",
+        r.hopf
+    );
     let err = (onsets[0].mu - expected).abs();
-    assert!(err < tol, "{p:?}: Hopf μ {} vs analytic {expected} (error {err:e})", onsets[0].mu);
+    assert!(
+        err < tol,
+        "{p:?}: Hopf μ {} vs analytic {expected} (error {err:e})",
+        onsets[0].mu
+    );
     // At the Hopf point the flutter frequency is ω² = (k11 + k22)/(2m) for the
     // undamped case (the double eigenvalue of K/m).
     if p.c == 0.0 {
         let (k11, _, k22) = p.k_entries();
         let f = ((k11 + k22) / (2.0 * p.m)).sqrt() / (2.0 * std::f64::consts::PI);
-        assert!((onsets[0].frequency_hz - f).abs() < 1e-3 * f, "frequency {} vs {f}", onsets[0].frequency_hz);
+        assert!(
+            (onsets[0].frequency_hz - f).abs() < 1e-3 * f,
+            "frequency {} vs {f}",
+            onsets[0].frequency_hz
+        );
     }
 }
 
@@ -85,7 +102,9 @@ fn equally_damped_flutter_onset_matches_formula() {
 
 #[test]
 fn damping_raises_the_onset() {
-    let mut p = HoffmannParams::default();
-    p.c = 5.0;
+    let p = HoffmannParams {
+        c: 5.0,
+        ..Default::default()
+    };
     assert!(p.critical_mu_damped() > p.critical_mu_undamped());
 }

@@ -8,7 +8,11 @@ use std::process::Command;
 
 fn run(cmd: &mut Command) -> String {
     let out = cmd.output().expect("cannot start the command");
-    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(out.status.success(), "{cmd:?} failed:\n{text}");
     text
 }
@@ -44,5 +48,16 @@ fn two_mode_model_agrees_with_numpy() {
 
 #[test]
 fn damped_nonlinear_hoffmann_agrees_with_numpy() {
-    cross_check("hoffmann", &["k1=8.7e4", "k3=1.3e5", "alpha1=27", "c=3.3", "knl=4e9", "load=250"], "0:1.2:0.05");
+    cross_check(
+        "hoffmann",
+        &[
+            "k1=8.7e4",
+            "k3=1.3e5",
+            "alpha1=27",
+            "c=3.3",
+            "knl=4e9",
+            "load=250",
+        ],
+        "0:1.2:0.05",
+    );
 }

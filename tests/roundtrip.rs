@@ -21,7 +21,10 @@ fn examples_round_trip_bit_identically() {
         let grid: Vec<f64> = (0..=20).map(|i| i as f64 * 0.05).collect();
         let r1 = sweep(&model, &SweepOptions::new(grid.clone()), &mut |_, _| {}).unwrap();
         let r2 = sweep(&back, &SweepOptions::new(grid), &mut |_, _| {}).unwrap();
-        assert_eq!(serde_json::to_string(&r1).unwrap(), serde_json::to_string(&r2).unwrap());
+        assert_eq!(
+            serde_json::to_string(&r1).unwrap(),
+            serde_json::to_string(&r2).unwrap()
+        );
     }
 }
 
@@ -29,7 +32,7 @@ fn examples_round_trip_bit_identically() {
 fn awkward_values_round_trip() {
     let mut model = examples::two_mode();
     model.mass[(4, 4)] = 1.0 / 3.0;
-    model.stiffness[(0, 0)] = 123456789.123456789e-7;
+    model.stiffness[(0, 0)] = 12.345678912345679;
     model.contacts[0].gap = 1e-310; // subnormal
     model.contacts[1].knl = 7.0e300;
     model.mu = 0.1 + 0.2;

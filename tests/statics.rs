@@ -17,7 +17,10 @@ fn one_contact(k: f64, kl: f64, knl: f64, gap: f64, f: f64) -> Model {
             (1, 1) => 1e4,
             _ => 0.0,
         }),
-        damping: Damping::Rayleigh { alpha: 0.0, beta: 0.0 },
+        damping: Damping::Rayleigh {
+            alpha: 0.0,
+            beta: 0.0,
+        },
         load: vec![(0, f)],
         mu: 0.4,
         contacts: vec![Contact {
@@ -37,14 +40,23 @@ fn one_contact(k: f64, kl: f64, knl: f64, gap: f64, f: f64) -> Model {
 #[test]
 fn floating_pad_carries_the_load_in_the_contact() {
     // k = 0: the pad is held by the contact alone; F_c(δ) = F, solved by Cardano.
-    for (kl, knl, f) in [(1.8e5, 5e9, 7000.0 / 9.0), (1.8e5, 5e9, 7000.0), (2e3, 0.0, 10.0), (1.0, 1e12, 0.3)] {
+    for (kl, knl, f) in [
+        (1.8e5, 5e9, 7000.0 / 9.0),
+        (1.8e5, 5e9, 7000.0),
+        (2e3, 0.0, 10.0),
+        (1.0, 1e12, 0.3),
+    ] {
         let m = one_contact(0.0, kl, knl, 0.0, f);
         let st = solve_static(&m, 0.4, &StaticOptions::default()).unwrap();
         let law = ContactLaw { kl, knl };
         let delta = law.penetration_for_force(f);
         let c = &st.contacts[0];
         assert!(c.closed);
-        assert!((c.penetration - delta).abs() <= 1e-10 * delta, "{} vs {delta}", c.penetration);
+        assert!(
+            (c.penetration - delta).abs() <= 1e-10 * delta,
+            "{} vs {delta}",
+            c.penetration
+        );
         assert!((c.normal_force - f).abs() <= 1e-9 * f);
         // Friction μ·F_c·sliding on the pad tangent; the tangent spring carries it:
         // K_t u_t + F_nl,t = 0 with F_nl,t = −μ F_c s → u_t = μ F_c s / 1e4.

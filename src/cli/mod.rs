@@ -27,13 +27,22 @@ pub struct Failure {
 
 impl Failure {
     pub fn bad_input(e: impl Into<anyhow::Error>) -> Self {
-        Failure { code: EXIT_BAD_INPUT, error: e.into() }
+        Failure {
+            code: EXIT_BAD_INPUT,
+            error: e.into(),
+        }
     }
     pub fn io(e: impl Into<anyhow::Error>) -> Self {
-        Failure { code: 1, error: e.into() }
+        Failure {
+            code: 1,
+            error: e.into(),
+        }
     }
     pub fn not_converged(e: impl Into<anyhow::Error>) -> Self {
-        Failure { code: EXIT_NOT_CONVERGED, error: e.into() }
+        Failure {
+            code: EXIT_NOT_CONVERGED,
+            error: e.into(),
+        }
     }
 }
 

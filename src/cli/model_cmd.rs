@@ -74,7 +74,13 @@ fn stem_of(model: &Model) -> String {
     let s: String = model
         .name
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     if s.is_empty() {
         "model".into()
@@ -84,8 +90,12 @@ fn stem_of(model: &Model) -> String {
 }
 
 fn write(model: &Model, out: &std::path::Path, stem: &str) -> CmdResult {
-    let w = format::write_model(model, out, stem)
-        .map_err(|e| Failure::io(anyhow::anyhow!("cannot write the model into {}: {e}", out.display())))?;
+    let w = format::write_model(model, out, stem).map_err(|e| {
+        Failure::io(anyhow::anyhow!(
+            "cannot write the model into {}: {e}",
+            out.display()
+        ))
+    })?;
     println!("wrote {}", w.toml.display());
     for m in &w.matrices {
         println!("wrote {}", m.display());
@@ -114,17 +124,37 @@ fn info(a: InfoArgs) -> CmdResult {
         Damping::Rayleigh { alpha, beta } => format!("Rayleigh α = {alpha:e} s, β = {beta:e} 1/s"),
     };
     let total_load: f64 = model.load.iter().map(|l| l.1).sum();
-    println!("model       {} ({})", if model.name.is_empty() { "(unnamed)" } else { &model.name }, a.source.describe());
-    println!("dofs        {} = {} nonlinear + {} linear", model.dofs(), nl, model.dofs() - nl);
+    println!(
+        "model       {} ({})",
+        if model.name.is_empty() {
+            "(unnamed)"
+        } else {
+            &model.name
+        },
+        a.source.describe()
+    );
+    println!(
+        "dofs        {} = {} nonlinear + {} linear",
+        model.dofs(),
+        nl,
+        model.dofs() - nl
+    );
     println!("friction    μ = {}", model.mu);
     println!("damping     {damping}");
-    println!("load        {} dofs, total {:.6e} N", model.load.len(), total_load);
+    println!(
+        "load        {} dofs, total {:.6e} N",
+        model.load.len(),
+        total_load
+    );
     for (d, v) in &model.load {
         println!("            dof {d:>5}  {v:>14.6e} N");
     }
     println!("contacts    {}", model.contacts.len());
     if !model.contacts.is_empty() {
-        println!("            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11} {:>11} {:>4} {:>10}", "#", "pad_n", "disc_n", "pad_t", "disc_t", "kl [N/m]", "knl [N/m³]", "sgn", "gap [m]");
+        println!(
+            "            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11} {:>11} {:>4} {:>10}",
+            "#", "pad_n", "disc_n", "pad_t", "disc_t", "kl [N/m]", "knl [N/m³]", "sgn", "gap [m]"
+        );
         let g = |d: Option<usize>| d.map_or("ground".to_string(), |d| d.to_string());
         for (i, c) in model.contacts.iter().enumerate() {
             println!(

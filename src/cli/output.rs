@@ -21,7 +21,16 @@ pub fn write_csv(path: &Path, header: &[String], rows: &[Vec<f64>]) -> Result<()
     write_atomic(path, |w| {
         writeln!(w, "{}", header.join(","))?;
         for r in rows {
-            let cells: Vec<String> = r.iter().map(|x| if x.is_finite() { format!("{x:e}") } else { String::new() }).collect();
+            let cells: Vec<String> = r
+                .iter()
+                .map(|x| {
+                    if x.is_finite() {
+                        format!("{x:e}")
+                    } else {
+                        String::new()
+                    }
+                })
+                .collect();
             writeln!(w, "{}", cells.join(","))?;
         }
         Ok(())

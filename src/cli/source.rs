@@ -12,7 +12,11 @@ use super::Failure;
 #[derive(Args, Debug, Clone)]
 pub struct ModelSource {
     /// Model file (TOML, SPEC §2 format).
-    #[arg(value_name = "MODEL", required_unless_present = "example", conflicts_with = "example")]
+    #[arg(
+        value_name = "MODEL",
+        required_unless_present = "example",
+        conflicts_with = "example"
+    )]
     pub model: Option<PathBuf>,
     /// Use a built-in example instead of a file: hoffmann, two-mode.
     #[arg(long, value_name = "NAME")]
@@ -65,14 +69,24 @@ pub fn example(name: &str, set: &[String]) -> Result<Model, Failure> {
             squeal::model::checks::run(&model)
                 .into_iter()
                 .find(|c| c.severity == squeal::model::checks::Severity::Fail)
-                .map_or(Ok(model), |c| Err(bad(format!("example `hoffmann` with {set:?}: {} — {}", c.name, c.detail))))
+                .map_or(Ok(model), |c| {
+                    Err(bad(format!(
+                        "example `hoffmann` with {set:?}: {} — {}",
+                        c.name, c.detail
+                    )))
+                })
         }
         other => {
             if !set.is_empty() {
-                return Err(bad(format!("--set: the example `{other}` has no parameters to set")));
+                return Err(bad(format!(
+                    "--set: the example `{other}` has no parameters to set"
+                )));
             }
             examples::by_name(other).ok_or_else(|| {
-                bad(format!("unknown example `{other}`: the built-in examples are {}", examples::NAMES.join(", ")))
+                bad(format!(
+                    "unknown example `{other}`: the built-in examples are {}",
+                    examples::NAMES.join(", ")
+                ))
             })
         }
     }

@@ -19,7 +19,12 @@ pub struct StabilityArgs {
     #[command(flatten)]
     source: ModelSource,
     /// The μ grid START:STOP:STEP (inclusive), e.g. 0:1:0.01.
-    #[arg(long, value_name = "START:STOP:STEP", default_value = "0:1:0.01", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "START:STOP:STEP",
+        default_value = "0:1:0.01",
+        allow_hyphen_values = true
+    )]
     mu: String,
     /// Write the results as JSON to FILE (default with --out: DIR/stability.json).
     #[arg(long, value_name = "FILE")]
@@ -40,7 +45,8 @@ pub struct StabilityArgs {
 pub fn parse_grid(text: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text.split(':').collect();
     let nums: Result<Vec<f64>, _> = parts.iter().map(|p| p.trim().parse::<f64>()).collect();
-    let bad = |why: &str| format!("--mu {text}: {why}; expected START:STOP:STEP such as 0:1:0.01, or one value");
+    let bad =
+        |why: &str| format!("--mu {text}: {why}; expected START:STOP:STEP such as 0:1:0.01, or one value");
     let nums = nums.map_err(|_| bad("not numbers"))?;
     if nums.iter().any(|x| !x.is_finite()) {
         return Err(bad("values must be finite"));
@@ -105,14 +111,17 @@ pub fn run(a: StabilityArgs) -> CmdResult {
     let grid = parse_grid(&a.mu).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
     if let Some(f) = a.fmax {
         if !(f.is_finite() && f > 0.0) {
-            return Err(Failure::bad_input(anyhow::anyhow!("--fmax {f}: give a positive frequency in Hz")));
+            return Err(Failure::bad_input(anyhow::anyhow!(
+                "--fmax {f}: give a positive frequency in Hz"
+            )));
         }
     }
     let model = a.source.load()?;
     let t0 = Instant::now();
 
     // The static state at the model's nominal μ, reported per contact element.
-    let st = solve_static(&model, model.mu, &StaticOptions::default()).map_err(|e| Failure::not_converged(anyhow::anyhow!("at the nominal μ = {}: {e}", model.mu)))?;
+    let st = solve_static(&model, model.mu, &StaticOptions::default())
+        .map_err(|e| Failure::not_converged(anyhow::anyhow!("at the nominal μ = {}: {e}", model.mu)))?;
     if !a.quiet {
         println!(
             "model {} — {} dofs, {} contact elements; static equilibrium at μ = {}: residual {:.2e}, {} Newton iterations, {} load step(s)",
@@ -125,7 +134,10 @@ pub fn run(a: StabilityArgs) -> CmdResult {
             st.load_steps
         );
         if !st.contacts.is_empty() {
-            println!("  {:>3} {:>7} {:>14} {:>14} {:>14}", "#", "status", "penetration[m]", "normal[N]", "friction[N]");
+            println!(
+                "  {:>3} {:>7} {:>14} {:>14} {:>14}",
+                "#", "status", "penetration[m]", "normal[N]", "friction[N]"
+            );
             for c in &st.contacts {
                 println!(
                     "  {:>3} {:>7} {:>14.6e} {:>14.6e} {:>14.6e}",
@@ -145,10 +157,12 @@ pub fn run(a: StabilityArgs) -> CmdResult {
         ProgressBar::new(grid.len() as u64)
     };
     bar.set_style(
-        ProgressStyle::with_template("  CEA sweep {bar:40} {pos}/{len} μ  [{elapsed_precise}, {eta} left]").unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template("  CEA sweep {bar:40} {pos}/{len} μ  [{elapsed_precise}, {eta} left]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let opt = SweepOptions::new(grid);
-    let result = sweep(&model, &opt, &mut |done, _| bar.set_position(done as u64)).map_err(|e| Failure::not_converged(anyhow::anyhow!(e)))?;
+    let result = sweep(&model, &opt, &mut |done, _| bar.set_position(done as u64))
+        .map_err(|e| Failure::not_converged(anyhow::anyhow!(e)))?;
     bar.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
 
@@ -178,7 +192,10 @@ pub fn run(a: StabilityArgs) -> CmdResult {
         },
         wall_time_s: wall,
     };
-    let json = a.json.clone().or_else(|| a.out.as_ref().map(|d| d.join("stability.json")));
+    let json = a
+        .json
+        .clone()
+        .or_else(|| a.out.as_ref().map(|d| d.join("stability.json")));
     if let Some(p) = &json {
         write_json(p, &output)?;
         if !a.quiet {
@@ -200,11 +217,20 @@ pub fn run(a: StabilityArgs) -> CmdResult {
             .hopf
             .iter()
             .filter(|h| h.kind == Crossing::Onset)
-            .map(|h| HopfMark { mu: h.mu, frequency_hz: h.frequency_hz })
+            .map(|h| HopfMark {
+                mu: h.mu,
+                frequency_hz: h.frequency_hz,
+            })
             .collect();
-        let files = coalescence_figure(&dir.join("coalescence"), &result.mu, &branches, &marks).map_err(Failure::io)?;
+        let files = coalescence_figure(&dir.join("coalescence"), &result.mu, &branches, &marks)
+            .map_err(Failure::io)?;
         if !a.quiet {
-            println!("wrote CSV tables and {} / {} into {}", files[0].display(), files[1].display(), dir.display());
+            println!(
+                "wrote CSV tables and {} / {} into {}",
+                files[0].display(),
+                files[1].display(),
+                dir.display()
+            );
         }
     }
     Ok(())
@@ -212,7 +238,11 @@ pub fn run(a: StabilityArgs) -> CmdResult {
 
 fn print_summary(r: &SweepResult, unstable: &[usize]) {
     if r.hopf.is_empty() {
-        println!("  no Hopf point for μ in [{}, {}]: the sliding equilibrium is stable", r.mu[0], r.mu[r.mu.len() - 1]);
+        println!(
+            "  no Hopf point for μ in [{}, {}]: the sliding equilibrium is stable",
+            r.mu[0],
+            r.mu[r.mu.len() - 1]
+        );
     } else {
         println!("  Hopf points:");
         for h in &r.hopf {
@@ -220,11 +250,18 @@ fn print_summary(r: &SweepResult, unstable: &[usize]) {
                 Crossing::Onset => "becomes unstable",
                 Crossing::Restabilization => "becomes stable",
             };
-            println!("    μ = {:.7}  f = {:10.3} Hz  mode {:>3} {what}", h.mu, h.frequency_hz, h.mode);
+            println!(
+                "    μ = {:.7}  f = {:10.3} Hz  mode {:>3} {what}",
+                h.mu, h.frequency_hz, h.mode
+            );
         }
     }
     if let Some(last) = r.mu.len().checked_sub(1) {
-        let at_end: Vec<usize> = unstable.iter().copied().filter(|&i| r.modes[i].real_part[last] > 0.0).collect();
+        let at_end: Vec<usize> = unstable
+            .iter()
+            .copied()
+            .filter(|&i| r.modes[i].real_part[last] > 0.0)
+            .collect();
         if !at_end.is_empty() {
             println!("  unstable at μ = {}:", r.mu[last]);
             for i in at_end {
@@ -240,7 +277,14 @@ fn print_summary(r: &SweepResult, unstable: &[usize]) {
 
 /// Branches drawn in the figure.
 fn figure_modes(r: &SweepResult, unstable: &[usize], fmax: Option<f64>) -> Vec<usize> {
-    let max_f = |i: usize| r.modes[i].frequency_hz.iter().copied().filter(|f| f.is_finite()).fold(0.0, f64::max);
+    let max_f = |i: usize| {
+        r.modes[i]
+            .frequency_hz
+            .iter()
+            .copied()
+            .filter(|f| f.is_finite())
+            .fold(0.0, f64::max)
+    };
     let limit = fmax.or_else(|| unstable.iter().map(|&i| 1.25 * max_f(i)).reduce(f64::max));
     match limit {
         Some(l) => (0..r.modes.len()).filter(|&i| max_f(i) <= l).collect(),
@@ -252,31 +296,71 @@ fn write_tables(dir: &std::path::Path, r: &SweepResult) -> Result<(), Failure> {
     let mut header = vec!["mu".to_string()];
     header.extend(r.modes.iter().map(|b| format!("mode{}", b.index)));
     for (name, get) in [
-        ("frequencies_hz.csv", (|b: &squeal::stability::Branch| &b.frequency_hz) as fn(&squeal::stability::Branch) -> &Vec<f64>),
+        (
+            "frequencies_hz.csv",
+            (|b: &squeal::stability::Branch| &b.frequency_hz) as fn(&squeal::stability::Branch) -> &Vec<f64>,
+        ),
         ("real_parts.csv", |b| &b.real_part),
         ("damping_ratios.csv", |b| &b.damping_ratio),
         ("propensity.csv", |b| &b.propensity),
     ] {
         let rows: Vec<Vec<f64>> = (0..r.mu.len())
-            .map(|i| std::iter::once(r.mu[i]).chain(r.modes.iter().map(|b| get(b)[i])).collect())
+            .map(|i| {
+                std::iter::once(r.mu[i])
+                    .chain(r.modes.iter().map(|b| get(b)[i]))
+                    .collect()
+            })
             .collect();
         write_csv(&dir.join(name), &header, &rows)?;
     }
     let rows: Vec<Vec<f64>> = r
         .hopf
         .iter()
-        .map(|h| vec![h.mu, h.frequency_hz, h.mode as f64, if h.kind == Crossing::Onset { 1.0 } else { -1.0 }])
+        .map(|h| {
+            vec![
+                h.mu,
+                h.frequency_hz,
+                h.mode as f64,
+                if h.kind == Crossing::Onset { 1.0 } else { -1.0 },
+            ]
+        })
         .collect();
-    write_csv(&dir.join("hopf.csv"), &["mu".into(), "frequency_hz".into(), "mode".into(), "onset(+1)/restabilization(-1)".into()], &rows)?;
+    write_csv(
+        &dir.join("hopf.csv"),
+        &[
+            "mu".into(),
+            "frequency_hz".into(),
+            "mode".into(),
+            "onset(+1)/restabilization(-1)".into(),
+        ],
+        &rows,
+    )?;
     let rows: Vec<Vec<f64>> = r
         .statics
         .iter()
         .zip(&r.mu)
-        .map(|(s, &mu)| vec![mu, s.residual, s.iterations as f64, s.contacts_closed as f64, s.max_penetration, s.largest_real_eigenvalue.unwrap_or(f64::NAN)])
+        .map(|(s, &mu)| {
+            vec![
+                mu,
+                s.residual,
+                s.iterations as f64,
+                s.contacts_closed as f64,
+                s.max_penetration,
+                s.largest_real_eigenvalue.unwrap_or(f64::NAN),
+            ]
+        })
         .collect();
     write_csv(
         &dir.join("statics.csv"),
-        &["mu", "residual", "newton_iterations", "contacts_closed", "max_penetration_m", "largest_real_eigenvalue"].map(String::from),
+        &[
+            "mu",
+            "residual",
+            "newton_iterations",
+            "contacts_closed",
+            "max_penetration_m",
+            "largest_real_eigenvalue",
+        ]
+        .map(String::from),
         &rows,
     )
 }

@@ -64,7 +64,9 @@ fn sym_check(name: &'static str, field: &'static str, a: &Mat<f64>, fail: bool) 
             Severity::Warn
         },
         detail: format!("max|A − Aᵀ| / max|A| = {s:.2e} (tolerance {SYM_TOL:.0e})"),
-        hint: (!ok).then_some("export the matrix from an assembled symmetric operator, or symmetrize it: (A + Aᵀ)/2"),
+        hint: (!ok).then_some(
+            "export the matrix from an assembled symmetric operator, or symmetrize it: (A + Aᵀ)/2",
+        ),
     }
 }
 
@@ -84,25 +86,40 @@ pub fn run(model: &Model) -> Vec<Check> {
         } else {
             "Cholesky factorization failed: M is singular or indefinite".into()
         },
-        hint: (!pd).then_some("every dof needs positive mass; a massless dof must be condensed out statically before export"),
+        hint: (!pd).then_some(
+            "every dof needs positive mass; a massless dof must be condensed out statically before export",
+        ),
     });
-    out.push(sym_check("stiffness symmetric", "model.stiffness", &model.stiffness, false));
+    out.push(sym_check(
+        "stiffness symmetric",
+        "model.stiffness",
+        &model.stiffness,
+        false,
+    ));
     if let super::Damping::Matrix(d) = &model.damping {
         out.push(sym_check("damping symmetric", "model.damping", d, false));
     }
     if n <= MAX_EIG_CHECK {
-        let ksym = Mat::from_fn(n, n, |i, j| 0.5 * (model.stiffness[(i, j)] + model.stiffness[(j, i)]));
+        let ksym = Mat::from_fn(n, n, |i, j| {
+            0.5 * (model.stiffness[(i, j)] + model.stiffness[(j, i)])
+        });
         if let Ok(ev) = ksym.self_adjoint_eigenvalues(Side::Lower) {
             let max = ev.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
             let min = ev.first().copied().unwrap_or(0.0);
             let tol = 1e-10 * max;
             let zero = ev.iter().filter(|&&l| l.abs() <= tol).count();
             let (severity, detail) = if min < -tol {
-                (Severity::Warn, format!("K is indefinite: smallest eigenvalue {min:.3e} (largest |λ| {max:.3e})"))
+                (
+                    Severity::Warn,
+                    format!("K is indefinite: smallest eigenvalue {min:.3e} (largest |λ| {max:.3e})"),
+                )
             } else if zero > 0 {
                 (Severity::Pass, format!("K is positive semi-definite with {zero} zero eigenvalue(s): rigid-body motion the contacts must hold"))
             } else {
-                (Severity::Pass, format!("K is positive definite (eigenvalues {min:.3e} … {max:.3e})"))
+                (
+                    Severity::Pass,
+                    format!("K is positive definite (eigenvalues {min:.3e} … {max:.3e})"),
+                )
             };
             out.push(Check {
                 name: "stiffness definiteness",
@@ -124,11 +141,19 @@ pub fn run(model: &Model) -> Vec<Check> {
     out.push(Check {
         name: "contact dofs unique",
         field: "contact",
-        severity: if shared.is_empty() { Severity::Pass } else { Severity::Warn },
+        severity: if shared.is_empty() {
+            Severity::Pass
+        } else {
+            Severity::Warn
+        },
         detail: if shared.is_empty() {
             format!("{} contact elements on distinct dofs", model.contacts.len())
         } else {
-            let list: Vec<String> = shared.iter().take(5).map(|(d, v)| format!("dof {d} in contacts {v:?}")).collect();
+            let list: Vec<String> = shared
+                .iter()
+                .take(5)
+                .map(|(d, v)| format!("dof {d} in contacts {v:?}"))
+                .collect();
             format!("dofs shared by several contact elements: {}", list.join(", "))
         },
         hint: (!shared.is_empty()).then_some("each contact element normally has its own pad and disc node"),
@@ -136,9 +161,16 @@ pub fn run(model: &Model) -> Vec<Check> {
     out.push(Check {
         name: "has contacts",
         field: "contact",
-        severity: if model.contacts.is_empty() { Severity::Warn } else { Severity::Pass },
+        severity: if model.contacts.is_empty() {
+            Severity::Warn
+        } else {
+            Severity::Pass
+        },
         detail: format!("{} contact element(s)", model.contacts.len()),
-        hint: model.contacts.is_empty().then_some("without [[contact]] tables the model is linear and has no friction coupling"),
+        hint: model
+            .contacts
+            .is_empty()
+            .then_some("without [[contact]] tables the model is linear and has no friction coupling"),
     });
     out
 }

@@ -67,7 +67,8 @@ impl HoffmannParams {
     /// μ = [(k11 − k22)²/4 + k12² + c²(k11 + k22)/(2m)] / (k12 k3).
     pub fn critical_mu_damped(&self) -> f64 {
         let (k11, k12, k22) = self.k_entries();
-        ((k11 - k22).powi(2) / 4.0 + k12 * k12 + self.c * self.c * (k11 + k22) / (2.0 * self.m)) / (k12 * self.k3)
+        ((k11 - k22).powi(2) / 4.0 + k12 * k12 + self.c * self.c * (k11 + k22) / (2.0 * self.m))
+            / (k12 * self.k3)
     }
 
     /// Sets one parameter by name (angles in degrees). Errors name the key.
@@ -118,13 +119,14 @@ impl HoffmannParams {
     }
 }
 
-/// Two Hoffmann-type pads of different size on one flexible disc (6 dofs):
+/// Two Hoffmann-type pads of different size on one flexible disc (7 dofs):
 /// pad A (dofs 0 = x, 1 = y), pad B (dofs 2 = x, 3 = y), disc (dof 4 = normal,
-/// dof 5 = tangential), each pad pressed onto the disc by one contact element
+/// dof 5 = tangential) and a hub (dof 6, linear: no contact touches it) that
+/// carries the disc, each pad pressed onto the disc by one contact element
 /// with cubic hardening. The two pads flutter at incommensurate frequencies
 /// (ratio ≈ 1.6), each from its own Hopf point, both unstable up to μ = 1.
 pub fn two_mode() -> Model {
-    let n = 6;
+    let n = 7;
     let mut k = Mat::<f64>::zeros(n, n);
     let mut m = Mat::<f64>::zeros(n, n);
     let add_pad = |k: &mut Mat<f64>, x: usize, y: usize, k1: f64, k2: f64, a1: f64, a2: f64| {
@@ -136,12 +138,42 @@ pub fn two_mode() -> Model {
             k[(y, y)] += kk * s * s;
         }
     };
-    add_pad(&mut k, 0, 1, 1.0e5, 5.0e4, 20f64.to_radians(), 160f64.to_radians());
-    add_pad(&mut k, 2, 3, 1.0e5, 6.0e4, 25f64.to_radians(), 155f64.to_radians());
+    add_pad(
+        &mut k,
+        0,
+        1,
+        1.0e5,
+        5.0e4,
+        20f64.to_radians(),
+        160f64.to_radians(),
+    );
+    add_pad(
+        &mut k,
+        2,
+        3,
+        1.0e5,
+        6.0e4,
+        25f64.to_radians(),
+        155f64.to_radians(),
+    );
     // Disc: stiff normal and tangential suspension (its modes near 230 Hz).
     k[(4, 4)] += 2.0e7;
     k[(5, 5)] += 2.0e7;
-    for (d, mass) in [(0, 1.0), (1, 1.0), (2, 0.4), (3, 0.4), (4, 10.0), (5, 10.0)] {
+    // Hub: on a spring to ground, coupled to the disc's normal dof.
+    let (k_hub, k_link) = (1.0e7, 5.0e6);
+    k[(6, 6)] += k_hub + k_link;
+    k[(4, 4)] += k_link;
+    k[(4, 6)] -= k_link;
+    k[(6, 4)] -= k_link;
+    for (d, mass) in [
+        (0, 1.0),
+        (1, 1.0),
+        (2, 0.4),
+        (3, 0.4),
+        (4, 10.0),
+        (5, 10.0),
+        (6, 4.0),
+    ] {
         m[(d, d)] = mass;
     }
     let contact = |pn: usize, pt: usize, kl: f64| Contact {
@@ -159,7 +191,10 @@ pub fn two_mode() -> Model {
         mass: m,
         stiffness: k,
         // ζ ≈ 0.3 % near 60 Hz (Rayleigh: β dominates at low frequency).
-        damping: Damping::Rayleigh { alpha: 1.0e-6, beta: 0.8 },
+        damping: Damping::Rayleigh {
+            alpha: 1.0e-6,
+            beta: 0.8,
+        },
         load: vec![(1, 200.0), (3, 150.0), (4, -350.0)],
         mu: 0.6,
         contacts: vec![contact(1, 0, 1.0e5), contact(3, 2, 9.0e4)],

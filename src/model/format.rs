@@ -91,7 +91,10 @@ fn dof(file: &Path, field: &str, value: i64, n: usize) -> Result<usize, ModelErr
         return Err(ModelError::new(
             file,
             Some(field),
-            format!("dof {value} is out of range: this model has dofs 0..{} (0-based)", n - 1),
+            format!(
+                "dof {value} is out of range: this model has dofs 0..{} (0-based)",
+                n - 1
+            ),
         )
         .with_hint("dof indices are 0-based and must be below [model] dofs"));
     }
@@ -100,7 +103,11 @@ fn dof(file: &Path, field: &str, value: i64, n: usize) -> Result<usize, ModelErr
 
 fn finite(file: &Path, field: &str, value: f64) -> Result<f64, ModelError> {
     if !value.is_finite() {
-        return Err(ModelError::new(file, Some(field), format!("value {value} is not a finite number")));
+        return Err(ModelError::new(
+            file,
+            Some(field),
+            format!("value {value} is not a finite number"),
+        ));
     }
     Ok(value)
 }
@@ -110,15 +117,22 @@ fn read_matrix(model_file: &Path, field: &str, name: &str, n: usize) -> Result<M
     let dir = model_file.parent().unwrap_or(Path::new("."));
     let path = dir.join(name);
     let bytes = fs::read(&path).map_err(|e| {
-        ModelError::new(model_file, Some(field), format!("cannot read matrix file {}: {e}", path.display()))
-            .with_hint("matrix paths are relative to the model file's folder")
+        ModelError::new(
+            model_file,
+            Some(field),
+            format!("cannot read matrix file {}: {e}", path.display()),
+        )
+        .with_hint("matrix paths are relative to the model file's folder")
     })?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| ModelError::new(&path, None, "not a text file (invalid UTF-8)").with_hint("give a Matrix Market (.mtx) text file"))?;
+    let text = String::from_utf8(bytes).map_err(|_| {
+        ModelError::new(&path, None, "not a text file (invalid UTF-8)")
+            .with_hint("give a Matrix Market (.mtx) text file")
+    })?;
     let m = matrix_market::parse_matrix_market(&text).map_err(|e| {
         let line = e.line.map(|l| format!("line {l}"));
-        ModelError::new(&path, line.as_deref(), e.message.clone())
-            .with_hint(format!("{field} must name a real Matrix Market file (coordinate or array, general or symmetric)"))
+        ModelError::new(&path, line.as_deref(), e.message.clone()).with_hint(format!(
+            "{field} must name a real Matrix Market file (coordinate or array, general or symmetric)"
+        ))
     })?;
     if m.nrows() != n || m.ncols() != n {
         return Err(ModelError::new(
@@ -126,7 +140,9 @@ fn read_matrix(model_file: &Path, field: &str, name: &str, n: usize) -> Result<M
             None,
             format!("matrix is {}×{} but [model] dofs = {n}", m.nrows(), m.ncols()),
         )
-        .with_hint(format!("{field} must be a {n}×{n} matrix, or [model] dofs must match it")));
+        .with_hint(format!(
+            "{field} must be a {n}×{n} matrix, or [model] dofs must match it"
+        )));
     }
     Ok(m)
 }
@@ -134,7 +150,8 @@ fn read_matrix(model_file: &Path, field: &str, name: &str, n: usize) -> Result<M
 /// Reads a model file (TOML) and the matrices it names, checking every field.
 pub fn read_model(path: &Path) -> Result<Model, ModelError> {
     let text = fs::read_to_string(path).map_err(|e| {
-        ModelError::new(path, None, format!("cannot read model file: {e}")).with_hint("give the path of a model .toml file")
+        ModelError::new(path, None, format!("cannot read model file: {e}"))
+            .with_hint("give the path of a model .toml file")
     })?;
     parse_model(&text, path)
 }
@@ -147,12 +164,21 @@ pub fn parse_model(text: &str, path: &Path) -> Result<Model, ModelError> {
             let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
             format!("line {line}")
         });
-        ModelError::new(path, where_.as_deref(), msg).with_hint("see the model format in docs/model-format.md")
+        ModelError::new(path, where_.as_deref(), msg)
+            .with_hint("see the model format in docs/model-format.md")
     })?;
     let f = path;
     let rm = &raw.model;
     if rm.dofs <= 0 || rm.dofs as u64 > matrix_market::MAX_DIM as u64 {
-        return Err(ModelError::new(f, Some("model.dofs"), format!("dofs = {} must be between 1 and {}", rm.dofs, matrix_market::MAX_DIM)));
+        return Err(ModelError::new(
+            f,
+            Some("model.dofs"),
+            format!(
+                "dofs = {} must be between 1 and {}",
+                rm.dofs,
+                matrix_market::MAX_DIM
+            ),
+        ));
     }
     let n = rm.dofs as usize;
 
@@ -170,8 +196,12 @@ pub fn parse_model(text: &str, path: &Path) -> Result<Model, ModelError> {
         for (k, (&d, &v)) in l.dofs.iter().zip(&l.values).enumerate() {
             let d = dof(f, &format!("load.dofs[{k}]"), d, n)?;
             if !seen.insert(d) {
-                return Err(ModelError::new(f, Some(&format!("load.dofs[{k}]")), format!("dof {d} is loaded twice"))
-                    .with_hint("give each loaded dof once, with the total force"));
+                return Err(ModelError::new(
+                    f,
+                    Some(&format!("load.dofs[{k}]")),
+                    format!("dof {d} is loaded twice"),
+                )
+                .with_hint("give each loaded dof once, with the total force"));
             }
             load.push((d, finite(f, &format!("load.values[{k}]"), v)?));
         }
@@ -194,30 +224,52 @@ pub fn parse_model(text: &str, path: &Path) -> Result<Model, ModelError> {
         let fld = |name: &str| format!("contact[{i}].{name}");
         let contact = Contact {
             pad_normal: dof(f, &fld("pad_normal"), c.pad_normal, n)?,
-            disc_normal: c.disc_normal.map(|d| dof(f, &fld("disc_normal"), d, n)).transpose()?,
+            disc_normal: c
+                .disc_normal
+                .map(|d| dof(f, &fld("disc_normal"), d, n))
+                .transpose()?,
             pad_tangent: dof(f, &fld("pad_tangent"), c.pad_tangent, n)?,
-            disc_tangent: c.disc_tangent.map(|d| dof(f, &fld("disc_tangent"), d, n)).transpose()?,
+            disc_tangent: c
+                .disc_tangent
+                .map(|d| dof(f, &fld("disc_tangent"), d, n))
+                .transpose()?,
             kl: finite(f, &fld("kl"), c.kl)?,
             knl: finite(f, &fld("knl"), c.knl)?,
             sliding: finite(f, &fld("sliding"), c.sliding)?,
             gap: finite(f, &fld("gap"), c.gap.unwrap_or(0.0))?,
         };
         if contact.kl <= 0.0 {
-            return Err(ModelError::new(f, Some(&fld("kl")), format!("kl = {} must be positive", contact.kl))
-                .with_hint("the linear contact stiffness is a penalty: give a positive value in N/m"));
+            return Err(ModelError::new(
+                f,
+                Some(&fld("kl")),
+                format!("kl = {} must be positive", contact.kl),
+            )
+            .with_hint("the linear contact stiffness is a penalty: give a positive value in N/m"));
         }
         if contact.knl < 0.0 {
-            return Err(ModelError::new(f, Some(&fld("knl")), format!("knl = {} must be ≥ 0", contact.knl))
-                .with_hint("a softening cubic term makes the contact law non-monotone; give knl ≥ 0 in N/m³"));
+            return Err(
+                ModelError::new(f, Some(&fld("knl")), format!("knl = {} must be ≥ 0", contact.knl))
+                    .with_hint(
+                        "a softening cubic term makes the contact law non-monotone; give knl ≥ 0 in N/m³",
+                    ),
+            );
         }
         if contact.sliding != 1.0 && contact.sliding != -1.0 {
-            return Err(ModelError::new(f, Some(&fld("sliding")), format!("sliding = {} must be +1 or -1", contact.sliding)));
+            return Err(ModelError::new(
+                f,
+                Some(&fld("sliding")),
+                format!("sliding = {} must be +1 or -1", contact.sliding),
+            ));
         }
         let d = contact.dofs();
         let unique: HashSet<_> = d.iter().collect();
         if unique.len() != d.len() {
-            return Err(ModelError::new(f, Some(&format!("contact[{i}]")), format!("the element uses a dof twice: {d:?}"))
-                .with_hint("pad_normal, disc_normal, pad_tangent and disc_tangent must be four different dofs"));
+            return Err(ModelError::new(
+                f,
+                Some(&format!("contact[{i}]")),
+                format!("the element uses a dof twice: {d:?}"),
+            )
+            .with_hint("pad_normal, disc_normal, pad_tangent and disc_tangent must be four different dofs"));
         }
         contacts.push(contact);
     }
@@ -229,7 +281,11 @@ pub fn parse_model(text: &str, path: &Path) -> Result<Model, ModelError> {
             for (k, &d) in nl.dofs.iter().enumerate() {
                 let d = dof(f, &format!("nonlinear.dofs[{k}]"), d, n)?;
                 if !seen.insert(d) {
-                    return Err(ModelError::new(f, Some(&format!("nonlinear.dofs[{k}]")), format!("dof {d} is listed twice")));
+                    return Err(ModelError::new(
+                        f,
+                        Some(&format!("nonlinear.dofs[{k}]")),
+                        format!("dof {d} is listed twice"),
+                    ));
                 }
                 v.push(d);
             }
@@ -309,7 +365,9 @@ pub fn write_model(model: &Model, dir: &Path, stem: &str) -> std::io::Result<Wri
         let name = format!("{stem}_{suffix}.mtx");
         let path = dir.join(&name);
         let sym = matrix_market::is_exactly_symmetric(m.as_ref());
-        atomic_file::write_atomic(&path, |w| matrix_market::write_matrix_market(w, m.as_ref(), Layout::Coordinate, sym))?;
+        atomic_file::write_atomic(&path, |w| {
+            matrix_market::write_matrix_market(w, m.as_ref(), Layout::Coordinate, sym)
+        })?;
         matrices.push(path);
         Ok(name)
     };
@@ -317,7 +375,13 @@ pub fn write_model(model: &Model, dir: &Path, stem: &str) -> std::io::Result<Wri
     let stiffness = write_mat("K", &model.stiffness)?;
     let (damping, rayleigh) = match &model.damping {
         Damping::Matrix(d) => (Some(write_mat("D", d)?), None),
-        Damping::Rayleigh { alpha, beta } => (None, Some(RawRayleigh { alpha: *alpha, beta: *beta })),
+        Damping::Rayleigh { alpha, beta } => (
+            None,
+            Some(RawRayleigh {
+                alpha: *alpha,
+                beta: *beta,
+            }),
+        ),
     };
     let raw = RawFile {
         model: RawModel {
@@ -359,5 +423,8 @@ pub fn write_model(model: &Model, dir: &Path, stem: &str) -> std::io::Result<Wri
     );
     let toml_path = dir.join(format!("{stem}.toml"));
     atomic_file::write_bytes_atomic(&toml_path, text.as_bytes())?;
-    Ok(WrittenModel { toml: toml_path, matrices })
+    Ok(WrittenModel {
+        toml: toml_path,
+        matrices,
+    })
 }

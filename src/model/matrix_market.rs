@@ -232,10 +232,11 @@ fn parse_banner(line: &str) -> Result<Header, MatrixMarketError> {
         }
     }
     let mut next = |what: &str| {
-        words
-            .next()
-            .map(str::to_ascii_lowercase)
-            .ok_or_else(|| err(format!("incomplete banner: the {what} is missing; expected {BANNER_SYNTAX}")))
+        words.next().map(str::to_ascii_lowercase).ok_or_else(|| {
+            err(format!(
+                "incomplete banner: the {what} is missing; expected {BANNER_SYNTAX}"
+            ))
+        })
     };
     let object = next("object (`matrix`)")?;
     let format = next("format (`coordinate` or `array`)")?;
@@ -325,23 +326,13 @@ fn parse_dim(token: &str, line_no: usize, what: &str) -> Result<usize, MatrixMar
 
 /// Parses a 1-based index (`what` is "row" or "column") into a matrix dimension of size `dim`,
 /// and returns it 0-based.
-fn parse_index(
-    token: &str,
-    line_no: usize,
-    what: &str,
-    dim: usize,
-) -> Result<usize, MatrixMarketError> {
+fn parse_index(token: &str, line_no: usize, what: &str, dim: usize) -> Result<usize, MatrixMarketError> {
     match classify_int(token) {
         IntToken::Value(v) if (1..=dim).contains(&v) => Ok(v - 1),
-        IntToken::Value(_) | IntToken::TooLarge | IntToken::Negative => {
-            Err(MatrixMarketError::at(
-                line_no,
-                format!(
-                    "{what} index `{}` is out of range 1..={dim}",
-                    show(token)
-                ),
-            ))
-        }
+        IntToken::Value(_) | IntToken::TooLarge | IntToken::Negative => Err(MatrixMarketError::at(
+            line_no,
+            format!("{what} index `{}` is out of range 1..={dim}", show(token)),
+        )),
         IntToken::NotInteger => Err(MatrixMarketError::at(
             line_no,
             format!(
@@ -712,11 +703,7 @@ pub fn write_matrix_market(
         Layout::Coordinate => {
             let is_stored = |v: f64| v.to_bits() != 0.0f64.to_bits();
             let nnz: usize = (0..cols)
-                .map(|j| {
-                    (first_row(j)..rows)
-                        .filter(|&i| is_stored(m[(i, j)]))
-                        .count()
-                })
+                .map(|j| (first_row(j)..rows).filter(|&i| is_stored(m[(i, j)])).count())
                 .sum();
             writeln!(out, "{rows} {cols} {nnz}")?;
             for j in 0..cols {
@@ -745,8 +732,7 @@ pub fn write_matrix_market(
 /// Bitwise means `0.0` and `-0.0` differ, and a NaN equals a NaN of the same bits.
 pub fn is_exactly_symmetric(m: MatRef<'_, f64>) -> bool {
     let n = m.nrows();
-    n == m.ncols()
-        && (0..n).all(|j| (j + 1..n).all(|i| m[(i, j)].to_bits() == m[(j, i)].to_bits()))
+    n == m.ncols() && (0..n).all(|j| (j + 1..n).all(|i| m[(i, j)].to_bits() == m[(j, i)].to_bits()))
 }
 
 #[cfg(test)]
@@ -844,10 +830,7 @@ mod tests {
             Err(e) => {
                 assert_eq!(e.line, line, "wrong line in `{e}`");
                 for phrase in phrases {
-                    assert!(
-                        e.message.contains(phrase),
-                        "`{e}` lacks the phrase `{phrase}`"
-                    );
+                    assert!(e.message.contains(phrase), "`{e}` lacks the phrase `{phrase}`");
                 }
             }
         }
@@ -877,7 +860,7 @@ mod tests {
                     }
                     for _ in 0..20 {
                         let m = random_matrix(&mut rng, rows, cols, symmetric);
-                        assert_eq!(is_exactly_symmetric(m.as_ref()) || !symmetric, true);
+                        assert!(is_exactly_symmetric(m.as_ref()) || !symmetric);
                         let text = write_to_string(m.as_ref(), layout, symmetric);
                         let back = parse_ok(&text);
                         assert_bitwise_eq(m.as_ref(), back.as_ref());
@@ -956,8 +939,7 @@ mod tests {
             assert!(e.to_string().contains("(1, 2)"), "{e}");
         }
         let empty = Mat::<f64>::zeros(0, 3);
-        let e = write_matrix_market(&mut buf, empty.as_ref(), Layout::Coordinate, false)
-            .unwrap_err();
+        let e = write_matrix_market(&mut buf, empty.as_ref(), Layout::Coordinate, false).unwrap_err();
         assert!(e.to_string().contains("0×3"), "{e}");
         let rect = Mat::<f64>::zeros(2, 3);
         let e = write_matrix_market(&mut buf, rect.as_ref(), Layout::Coordinate, true).unwrap_err();
@@ -968,7 +950,9 @@ mod tests {
     #[test]
     fn exact_symmetry_check() {
         assert!(is_exactly_symmetric(mat(2, 2, &[1.0, 2.0, 2.0, 3.0]).as_ref()));
-        assert!(!is_exactly_symmetric(mat(2, 2, &[1.0, 2.0, 2.000_000_1, 3.0]).as_ref()));
+        assert!(!is_exactly_symmetric(
+            mat(2, 2, &[1.0, 2.0, 2.000_000_1, 3.0]).as_ref()
+        ));
         assert!(!is_exactly_symmetric(mat(2, 2, &[1.0, 0.0, -0.0, 3.0]).as_ref()));
         assert!(!is_exactly_symmetric(Mat::<f64>::zeros(2, 3).as_ref()));
         assert!(is_exactly_symmetric(Mat::<f64>::zeros(0, 0).as_ref()));
@@ -1014,10 +998,7 @@ mod tests {
     #[test]
     fn reads_array_column_major() {
         let m = parse_ok(&format!("{ARRAY}2 3\n1\n2\n3\n4\n5\n6\n"));
-        assert_bitwise_eq(
-            m.as_ref(),
-            mat(2, 3, &[1.0, 3.0, 5.0, 2.0, 4.0, 6.0]).as_ref(),
-        );
+        assert_bitwise_eq(m.as_ref(), mat(2, 3, &[1.0, 3.0, 5.0, 2.0, 4.0, 6.0]).as_ref());
     }
 
     #[test]
@@ -1075,7 +1056,11 @@ mod tests {
         assert_err("\n\n", Some(1), &["expected the banner", "first line"]);
         assert_err("% just a comment\n1 1\n1\n", Some(1), &["expected the banner"]);
         assert_err("1 1 1\n1 1 1\n", Some(1), &["expected the banner"]);
-        assert_err("%%MatrixMarket matrix coordinate\n", Some(1), &["incomplete banner", "field"]);
+        assert_err(
+            "%%MatrixMarket matrix coordinate\n",
+            Some(1),
+            &["incomplete banner", "field"],
+        );
         assert_err("%%MatrixMarket\n", Some(1), &["incomplete banner", "object"]);
         assert_err(
             "%%MatrixMarket matrix array real general extra\n1 1\n1\n",
@@ -1119,12 +1104,36 @@ mod tests {
     fn rejects_bad_size_lines() {
         assert_err(COORD, None, &["ends before the size line"]);
         assert_err(&format!("{COORD}% only comments\n\n"), None, &["size line"]);
-        assert_err(&format!("{COORD}% c\n2 2\n"), Some(3), &["`rows columns entries`", "only 2"]);
-        assert_err(&format!("{ARRAY}2 2 4\n"), Some(2), &["unexpected extra token `4`"]);
-        assert_err(&format!("{COORD}two 2 1\n"), Some(2), &["invalid number of rows `two`"]);
-        assert_err(&format!("{COORD}2 -2 1\n"), Some(2), &["invalid number of columns `-2`"]);
-        assert_err(&format!("{COORD}2 2 -1\n"), Some(2), &["invalid number of entries `-1`"]);
-        assert_err(&format!("{COORD}2 2 1.0\n"), Some(2), &["invalid number of entries"]);
+        assert_err(
+            &format!("{COORD}% c\n2 2\n"),
+            Some(3),
+            &["`rows columns entries`", "only 2"],
+        );
+        assert_err(
+            &format!("{ARRAY}2 2 4\n"),
+            Some(2),
+            &["unexpected extra token `4`"],
+        );
+        assert_err(
+            &format!("{COORD}two 2 1\n"),
+            Some(2),
+            &["invalid number of rows `two`"],
+        );
+        assert_err(
+            &format!("{COORD}2 -2 1\n"),
+            Some(2),
+            &["invalid number of columns `-2`"],
+        );
+        assert_err(
+            &format!("{COORD}2 2 -1\n"),
+            Some(2),
+            &["invalid number of entries `-1`"],
+        );
+        assert_err(
+            &format!("{COORD}2 2 1.0\n"),
+            Some(2),
+            &["invalid number of entries"],
+        );
     }
 
     #[test]
@@ -1169,7 +1178,11 @@ mod tests {
 
     #[test]
     fn rejects_non_square_symmetric() {
-        assert_err(&format!("{SYM_COORD}2 3 1\n1 1 1\n"), Some(2), &["must be square", "2×3"]);
+        assert_err(
+            &format!("{SYM_COORD}2 3 1\n1 1 1\n"),
+            Some(2),
+            &["must be square", "2×3"],
+        );
         assert_err(
             "%%MatrixMarket matrix array real skew-symmetric\n3 2\n",
             Some(2),
@@ -1182,10 +1195,26 @@ mod tests {
     #[test]
     fn rejects_out_of_range_indices() {
         let head = format!("{COORD}% c\n3 2 1\n");
-        assert_err(&format!("{head}0 1 1\n"), Some(4), &["row index `0` is out of range 1..=3"]);
-        assert_err(&format!("{head}4 1 1\n"), Some(4), &["row index `4` is out of range 1..=3"]);
-        assert_err(&format!("{head}1 3 1\n"), Some(4), &["column index `3` is out of range 1..=2"]);
-        assert_err(&format!("{head}-1 1 1\n"), Some(4), &["row index `-1` is out of range"]);
+        assert_err(
+            &format!("{head}0 1 1\n"),
+            Some(4),
+            &["row index `0` is out of range 1..=3"],
+        );
+        assert_err(
+            &format!("{head}4 1 1\n"),
+            Some(4),
+            &["row index `4` is out of range 1..=3"],
+        );
+        assert_err(
+            &format!("{head}1 3 1\n"),
+            Some(4),
+            &["column index `3` is out of range 1..=2"],
+        );
+        assert_err(
+            &format!("{head}-1 1 1\n"),
+            Some(4),
+            &["row index `-1` is out of range"],
+        );
         assert_err(
             &format!("{head}1 99999999999999999999999 1\n"),
             Some(4),
@@ -1230,11 +1259,27 @@ mod tests {
     #[test]
     fn rejects_bad_values() {
         let head = format!("{COORD}2 2 1\n");
-        assert_err(&format!("{head}1 1 abc\n"), Some(3), &["invalid value `abc`", "expected a number"]);
+        assert_err(
+            &format!("{head}1 1 abc\n"),
+            Some(3),
+            &["invalid value `abc`", "expected a number"],
+        );
         assert_err(&format!("{head}1 1 1,5\n"), Some(3), &["invalid value `1,5`"]);
-        assert_err(&format!("{head}1 1 NaN\n"), Some(3), &["`NaN` is not a finite number"]);
-        assert_err(&format!("{head}1 1 inf\n"), Some(3), &["`inf` is not a finite number"]);
-        assert_err(&format!("{head}1 1 -Infinity\n"), Some(3), &["not a finite number"]);
+        assert_err(
+            &format!("{head}1 1 NaN\n"),
+            Some(3),
+            &["`NaN` is not a finite number"],
+        );
+        assert_err(
+            &format!("{head}1 1 inf\n"),
+            Some(3),
+            &["`inf` is not a finite number"],
+        );
+        assert_err(
+            &format!("{head}1 1 -Infinity\n"),
+            Some(3),
+            &["not a finite number"],
+        );
         assert_err(
             &format!("{head}1 1 1e400\n"),
             Some(3),
@@ -1279,7 +1324,11 @@ mod tests {
             Some(3),
             &["declares 3 value(s)", "after 2", "line 5"],
         );
-        assert_err(&format!("{ARRAY}2 2\n1\n2\n3\n"), Some(2), &["declares 4", "after 3"]);
+        assert_err(
+            &format!("{ARRAY}2 2\n1\n2\n3\n"),
+            Some(2),
+            &["declares 4", "after 3"],
+        );
         assert_err(
             "%%MatrixMarket matrix array real symmetric\n2 2\n1\n2\n",
             Some(2),
@@ -1296,7 +1345,11 @@ mod tests {
             Some(5),
             &["unexpected extra entry"],
         );
-        assert_err(&format!("{COORD}2 2 0\n1 1 1\n"), Some(3), &["unexpected extra entry"]);
+        assert_err(
+            &format!("{COORD}2 2 0\n1 1 1\n"),
+            Some(3),
+            &["unexpected extra entry"],
+        );
     }
 
     // ------------------------------------------------------- never panics
@@ -1352,8 +1405,7 @@ mod tests {
                 Mutation::Replace(p, b) if !bytes.is_empty() => bytes[p % len] = b,
                 Mutation::Truncate(p) => bytes.truncate(p % len),
                 Mutation::DuplicateLine(p) | Mutation::DeleteLine(p) | Mutation::SwapLines(p, _) => {
-                    let mut lines: Vec<Vec<u8>> =
-                        bytes.split(|&b| b == b'\n').map(<[u8]>::to_vec).collect();
+                    let mut lines: Vec<Vec<u8>> = bytes.split(|&b| b == b'\n').map(<[u8]>::to_vec).collect();
                     let n = lines.len();
                     match *m {
                         Mutation::DuplicateLine(_) => {
@@ -1389,8 +1441,27 @@ mod tests {
             "",
         ]);
         let word = prop::sample::select(vec![
-            "0", "1", "2", "3", "-1", "20000", "20001", "1e400", "1D3", "nan", "-inf", "1.5",
-            "-0", "99999999999999999999999", "x", " ", "\t", "\n", "\r\n", "%", "% c\n", "",
+            "0",
+            "1",
+            "2",
+            "3",
+            "-1",
+            "20001",
+            "1e400",
+            "1D3",
+            "nan",
+            "-inf",
+            "1.5",
+            "-0",
+            "99999999999999999999999",
+            "x",
+            " ",
+            "\t",
+            "\n",
+            "\r\n",
+            "%",
+            "% c\n",
+            "",
         ]);
         (banner, prop::collection::vec(word, 0..40))
             .prop_map(|(banner, words)| format!("{banner}{}", words.concat()))

@@ -98,10 +98,7 @@ impl ContactElement {
             a,
             b,
             gap: c.gap,
-            law: ContactLaw {
-                kl: c.kl,
-                knl: c.knl,
-            },
+            law: ContactLaw { kl: c.kl, knl: c.knl },
         }
     }
 
@@ -192,7 +189,8 @@ mod tests {
         e.force(&[1e-3, 0.0, 0.0, 0.0], &[0.0; 4], &mut f);
         let fc = 1.8e5 * 9e-4 + 5e9 * 9e-4f64.powi(3);
         // F_nl = −F_phys: pad normal +Fc, disc normal −Fc, pad tangent −μ Fc s, disc +μ Fc s.
-        let want = [fc, -fc, -0.3 * fc * -1.0, 0.3 * fc * -1.0];
+        let s = -1.0;
+        let want = [fc, -fc, -0.3 * fc * s, 0.3 * fc * s];
         for (a, b) in f.iter().zip(want) {
             assert!((a - b).abs() < 1e-12 * fc, "{f:?} vs {want:?}");
         }

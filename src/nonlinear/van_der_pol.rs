@@ -13,10 +13,7 @@ pub struct VanDerPolDamping {
 
 impl VanDerPolDamping {
     pub fn new(dof: usize, epsilon: f64) -> Self {
-        VanDerPolDamping {
-            dof: [dof],
-            epsilon,
-        }
+        VanDerPolDamping { dof: [dof], epsilon }
     }
 }
 

@@ -339,10 +339,7 @@ mod tests {
             .filter(|s| s.style == LineStyle::Dashed)
             .collect();
         assert_eq!(dashed.len(), 1);
-        assert_eq!(
-            dashed[0].label.as_deref(),
-            Some("mode 2 (dashed: unstable)")
-        );
+        assert_eq!(dashed[0].label.as_deref(), Some("mode 2 (dashed: unstable)"));
         assert!(fig.panels[1].hline == Some(0.0));
         let legend: Vec<_> = fig.panels[0]
             .series

@@ -33,9 +33,7 @@ use plotters::drawing::{DrawingArea, IntoDrawingArea};
 use plotters::element::{Circle, DashedPathElement, PathElement};
 use plotters::prelude::{BitMapBackend, Cartesian2d, DrawingBackend, SVGBackend};
 use plotters::series::{DashedLineSeries, LineSeries};
-use plotters::style::{
-    register_font, Color as _, FontStyle, IntoFont, RGBColor, ShapeStyle, BLACK, WHITE,
-};
+use plotters::style::{register_font, Color as _, FontStyle, IntoFont, RGBColor, ShapeStyle, BLACK, WHITE};
 
 /// The embedded font (DejaVu Sans), registered with plotters on first use.
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -179,11 +177,7 @@ pub struct Panel {
 
 impl Panel {
     /// An empty linear panel with the given caption and axis labels.
-    pub fn new(
-        title: impl Into<String>,
-        x_label: impl Into<String>,
-        y_label: impl Into<String>,
-    ) -> Self {
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
         Panel {
             title: title.into(),
             x_label: x_label.into(),
@@ -284,15 +278,12 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<[PathBuf; 2]> {
     // The bitmap encoder picks the format from the file extension, so the
     // temporary file gets a `.png` suffix after the atomic-file temp name.
     let tmp_png = with_suffix(
-        &crate::atomic_file::temp_for(&png)
-            .with_context(|| format!("preparing {}", png.display()))?,
+        &crate::atomic_file::temp_for(&png).with_context(|| format!("preparing {}", png.display()))?,
         "png",
     );
     let encoded = (|| -> Result<()> {
         let mut backend = BitMapBackend::new(&tmp_png, size);
-        backend
-            .blit_bitmap((0, 0), size, &small)
-            .map_err(plot_err)?;
+        backend.blit_bitmap((0, 0), size, &small).map_err(plot_err)?;
         backend.present().map_err(plot_err)?;
         Ok(())
     })();
@@ -300,8 +291,7 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<[PathBuf; 2]> {
         let _ = std::fs::remove_file(&tmp_png);
         return Err(e.context(format!("writing {}", png.display())));
     }
-    crate::atomic_file::commit_temp(&tmp_png, &png)
-        .with_context(|| format!("writing {}", png.display()))?;
+    crate::atomic_file::commit_temp(&tmp_png, &png).with_context(|| format!("writing {}", png.display()))?;
     crate::atomic_file::write_bytes_atomic(&svg, svg_text.as_bytes())
         .with_context(|| format!("writing {}", svg.display()))?;
     Ok([png, svg])
@@ -363,11 +353,7 @@ impl Metrics {
 
 /// Draws every panel into its slice of `root`; `px` = backend pixels per
 /// figure pixel.
-fn draw_figure<DB: DrawingBackend>(
-    fig: &Figure,
-    root: &DrawingArea<DB, Shift>,
-    px: u32,
-) -> Result<()> {
+fn draw_figure<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>, px: u32) -> Result<()> {
     root.fill(&WHITE).map_err(plot_err)?;
     if fig.panels.is_empty() {
         return Ok(());
@@ -497,22 +483,14 @@ fn normalised_points(
     y_axis: fn(f64) -> f64,
 ) -> Vec<(f64, f64)> {
     let (y0, y1) = (y_axis(y.start), y_axis(y.end));
-    let norm = |&(px, py): &(f64, f64)| {
-        (
-            (px - x.start) / (x.end - x.start),
-            (y_axis(py) - y0) / (y1 - y0),
-        )
-    };
+    let norm = |&(px, py): &(f64, f64)| ((px - x.start) / (x.end - x.start), (y_axis(py) - y0) / (y1 - y0));
     let mut out = Vec::new();
     for run in runs {
         let n: Vec<(f64, f64)> = run.iter().map(norm).collect();
         for w in n.windows(2) {
             for k in 0..8 {
                 let t = f64::from(k) / 8.0;
-                out.push((
-                    w[0].0 + t * (w[1].0 - w[0].0),
-                    w[0].1 + t * (w[1].1 - w[0].1),
-                ));
+                out.push((w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1)));
             }
         }
         out.extend(n.last());
@@ -570,11 +548,7 @@ const Y_TICKS: usize = 7;
 const LEGEND_SAMPLE: u32 = 40;
 
 /// Lays out one panel (axes, mesh, reference line, legend) and draws its series.
-fn draw_panel<DB: DrawingBackend>(
-    panel: &Panel,
-    area: &DrawingArea<DB, Shift>,
-    m: Metrics,
-) -> Result<()> {
+fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>, m: Metrics) -> Result<()> {
     let all_runs: Vec<Vec<Vec<(f64, f64)>>> = panel
         .series
         .iter()
@@ -600,11 +574,7 @@ fn draw_panel<DB: DrawingBackend>(
     let plot_h = (f64::from(ah.saturating_sub(x_area + m.margin * 2)) - caption_h).max(1.0);
 
     // Legend: size estimate, then corner choice (may extend the y range).
-    let labels: Vec<&str> = panel
-        .series
-        .iter()
-        .filter_map(|s| s.label.as_deref())
-        .collect();
+    let labels: Vec<&str> = panel.series.iter().filter_map(|s| s.label.as_deref()).collect();
     let mut legend_pos = None;
     if !labels.is_empty() {
         let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
@@ -643,9 +613,7 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(plot_err)?;
         fill_chart(chart, panel, &all_runs, hline, m, legend_pos)
     } else {
-        let chart = builder
-            .build_cartesian_2d(x_range, y_range)
-            .map_err(plot_err)?;
+        let chart = builder.build_cartesian_2d(x_range, y_range).map_err(plot_err)?;
         fill_chart(chart, panel, &all_runs, hline, m, legend_pos)
     }
 }
@@ -717,14 +685,10 @@ where
                 LineStyle::Dashed => {
                     // A shorter pattern in the legend so that gaps always show.
                     let (d, g) = (dash.min(sample as u32 * 4 / 10), gap.min(6 * px));
-                    anno.legend(move |(x, y)| {
-                        DashedPathElement::new([(x, y), (x + sample, y)], d, g, line)
-                    });
+                    anno.legend(move |(x, y)| DashedPathElement::new([(x, y), (x + sample, y)], d, g, line));
                 }
                 LineStyle::Markers => {
-                    anno.legend(move |(x, y)| {
-                        Circle::new((x + sample / 2, y), radius, color.filled())
-                    });
+                    anno.legend(move |(x, y)| Circle::new((x + sample / 2, y), radius, color.filled()));
                 }
             }
         }
@@ -843,10 +807,8 @@ mod tests {
         let nan = f64::NAN;
         let mut p = Panel::new("bad data", "x", "y");
         p.hline = Some(nan);
-        p.series.push(
-            Series::new(vec![0.0, 1.0, nan, 3.0, 4.0], vec![1.0, nan, 2.0, 3.0, 4.0])
-                .label("holes"),
-        );
+        p.series
+            .push(Series::new(vec![0.0, 1.0, nan, 3.0, 4.0], vec![1.0, nan, 2.0, 3.0, 4.0]).label("holes"));
         p.series.push(
             Series::new(vec![nan; 4], vec![nan; 4])
                 .label("all NaN")
@@ -860,8 +822,7 @@ mod tests {
         p.series
             .push(Series::new(vec![1.0, 2.0, 3.0], vec![f64::INFINITY, 5.0]));
         let mut flat = Panel::new("constant", "x", "y");
-        flat.series
-            .push(Series::new(vec![2.0, 2.0], vec![7.0, 7.0]));
+        flat.series.push(Series::new(vec![2.0, 2.0], vec![7.0, 7.0]));
         let mut empty_log = Panel::new("", "", "");
         empty_log.log_y = true;
         empty_log
@@ -870,10 +831,8 @@ mod tests {
         let mut log = Panel::new("log", "x", "y");
         log.log_y = true;
         log.hline = Some(-1.0);
-        log.series.push(
-            Series::new(vec![0.0, 1.0, 2.0, 3.0], vec![1e-3, -1.0, 1e2, 1e2])
-                .style(LineStyle::Dashed),
-        );
+        log.series
+            .push(Series::new(vec![0.0, 1.0, 2.0, 3.0], vec![1e-3, -1.0, 1e2, 1e2]).style(LineStyle::Dashed));
         let fig = Figure::stacked(vec![p, flat, empty_log, log], 600, 250);
         let dir = tempfile::tempdir().unwrap();
         let paths = save(&fig, &dir.path().join("nan")).unwrap();

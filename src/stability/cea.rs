@@ -82,8 +82,16 @@ impl FirstOrder {
         // both blocks of the companion matrix on the same scale.
         let minv_k = lu.solve(k);
         let tr: f64 = (0..n).map(|i| minv_k[(i, i)].abs()).sum::<f64>() / n as f64;
-        let omega_ref = if tr > 0.0 && tr.is_finite() { tr.sqrt() } else { 1.0 };
-        Ok(FirstOrder { minv, minv_d, omega_ref })
+        let omega_ref = if tr > 0.0 && tr.is_finite() {
+            tr.sqrt()
+        } else {
+            1.0
+        };
+        Ok(FirstOrder {
+            minv,
+            minv_d,
+            omega_ref,
+        })
     }
 
     /// The balanced first-order matrix for the tangent stiffness `kt`:
@@ -111,7 +119,8 @@ impl FirstOrder {
             return Err(CeaError::NonFinite);
         }
         let a = self.matrix(kt);
-        let evd = faer::linalg::solvers::Eigen::new_from_real(a.as_ref()).map_err(|_| CeaError::NoConvergence)?;
+        let evd =
+            faer::linalg::solvers::Eigen::new_from_real(a.as_ref()).map_err(|_| CeaError::NoConvergence)?;
         let s = evd.S().column_vector();
         let u = evd.U();
         let winv = if left {
@@ -133,10 +142,11 @@ impl FirstOrder {
                 continue;
             }
             let mut shape: Vec<c64> = (0..n).map(|i| u[(i, j)]).collect();
-            let (imax, _) = shape
-                .iter()
-                .enumerate()
-                .fold((0, -1.0), |acc, (i, z)| if z.norm() > acc.1 { (i, z.norm()) } else { acc });
+            let (imax, _) =
+                shape.iter().enumerate().fold(
+                    (0, -1.0),
+                    |acc, (i, z)| if z.norm() > acc.1 { (i, z.norm()) } else { acc },
+                );
             let nrm = shape.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
             let phase = shape[imax] / shape[imax].norm();
             let factor = phase.conj() / nrm;
@@ -158,11 +168,18 @@ impl FirstOrder {
                 }
                 None => Vec::new(),
             };
-            modes.push(ComplexMode { s: sj, shape, left: left_vec });
+            modes.push(ComplexMode {
+                s: sj,
+                shape,
+                left: left_vec,
+            });
         }
         modes.sort_by(|a, b| a.s.im.total_cmp(&b.s.im));
         real.sort_by(|a, b| b.total_cmp(a));
-        Ok(Spectrum { modes, real_eigenvalues: real })
+        Ok(Spectrum {
+            modes,
+            real_eigenvalues: real,
+        })
     }
 }
 
@@ -216,7 +233,12 @@ mod tests {
             }
             assert!(res < 1e-9 * 1600.0, "residual {res}");
             // wᵀ [ψ; sψ] = 1 and wᵀ A = s wᵀ on the unbalanced A.
-            let x: Vec<c64> = md.shape.iter().copied().chain(md.shape.iter().map(|z| md.s * z)).collect();
+            let x: Vec<c64> = md
+                .shape
+                .iter()
+                .copied()
+                .chain(md.shape.iter().map(|z| md.s * z))
+                .collect();
             let dot: c64 = md.left.iter().zip(&x).map(|(a, b)| a * b).sum();
             assert!((dot - c64::new(1.0, 0.0)).norm() < 1e-9, "wᵀx = {dot}");
             let minv_k = Mat::from_fn(3, 3, |i, j| k[(i, j)] / m[(i, i)]);
@@ -227,7 +249,13 @@ mod tests {
                 for row in 0..6 {
                     let a = match (row < 3, col < 3) {
                         (true, true) => 0.0,
-                        (true, false) => if row == col - 3 { 1.0 } else { 0.0 },
+                        (true, false) => {
+                            if row == col - 3 {
+                                1.0
+                            } else {
+                                0.0
+                            }
+                        }
                         (false, true) => -minv_k[(row - 3, col)],
                         (false, false) => -minv_d[(row - 3, col - 3)],
                     };
@@ -243,6 +271,12 @@ mod tests {
         let a = [c64::new(1.0, 2.0), c64::new(-0.5, 0.1)];
         let b: Vec<c64> = a.iter().map(|z| z * c64::new(0.3, -4.0)).collect();
         assert!((mac(&a, &b) - 1.0).abs() < 1e-14);
-        assert_eq!(mac(&[c64::new(1.0, 0.0), c64::new(0.0, 0.0)], &[c64::new(0.0, 0.0), c64::new(1.0, 0.0)]), 0.0);
+        assert_eq!(
+            mac(
+                &[c64::new(1.0, 0.0), c64::new(0.0, 0.0)],
+                &[c64::new(0.0, 0.0), c64::new(1.0, 0.0)]
+            ),
+            0.0
+        );
     }
 }

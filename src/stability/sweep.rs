@@ -131,7 +131,8 @@ impl Analyzer<'_> {
     fn at(&mut self, mu: f64, guess: Option<&[f64]>) -> Result<(StaticSolution, Spectrum), StabilityError> {
         self.evaluations += 1;
         let st = match guess {
-            Some(g) => solve_static_from(self.model, mu, g, &self.statics).or_else(|_| solve_static(self.model, mu, &self.statics)),
+            Some(g) => solve_static_from(self.model, mu, g, &self.statics)
+                .or_else(|_| solve_static(self.model, mu, &self.statics)),
             None => solve_static(self.model, mu, &self.statics),
         }
         .map_err(|source| StabilityError::Statics { mu, source })?;
@@ -151,12 +152,17 @@ struct BranchState {
 }
 
 /// Runs the sweep. `progress(done, total)` is called after each grid point.
-pub fn sweep(model: &Model, opt: &SweepOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<SweepResult, StabilityError> {
+pub fn sweep(
+    model: &Model,
+    opt: &SweepOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<SweepResult, StabilityError> {
     let d = model.damping_matrix();
-    let first_order = FirstOrder::new(&model.mass, &d, &model.stiffness).map_err(|source| StabilityError::Cea {
-        mu: opt.mu.first().copied().unwrap_or(0.0),
-        source,
-    })?;
+    let first_order =
+        FirstOrder::new(&model.mass, &d, &model.stiffness).map_err(|source| StabilityError::Cea {
+            mu: opt.mu.first().copied().unwrap_or(0.0),
+            source,
+        })?;
     let mut an = Analyzer {
         model,
         first_order,
@@ -169,11 +175,21 @@ pub fn sweep(model: &Model, opt: &SweepOptions, progress: &mut dyn FnMut(usize, 
         residual: st.residual,
         iterations: st.iterations,
         contacts_closed: st.contacts.iter().filter(|c| c.closed).count(),
-        max_penetration: st.contacts.iter().map(|c| c.penetration).fold(f64::NEG_INFINITY, f64::max),
+        max_penetration: st
+            .contacts
+            .iter()
+            .map(|c| c.penetration)
+            .fold(f64::NEG_INFINITY, f64::max),
         largest_real_eigenvalue: sp.real_eigenvalues.first().copied(),
     };
     let Some(&mu0) = opt.mu.first() else {
-        return Ok(SweepResult { mu: vec![], modes: vec![], hopf: vec![], statics, evaluations: 0 });
+        return Ok(SweepResult {
+            mu: vec![],
+            modes: vec![],
+            hopf: vec![],
+            statics,
+            evaluations: 0,
+        });
     };
     let (st, sp) = an.at(mu0, None)?;
     statics.push(summary(&st, &sp));
@@ -197,7 +213,10 @@ pub fn sweep(model: &Model, opt: &SweepOptions, progress: &mut dyn FnMut(usize, 
         while let Some(&t) = stack.last() {
             let (st, sp) = an.at(t, Some(&u))?;
             let last: Vec<&ComplexMode> = branches.iter().map(|b| &b.last).collect();
-            let pred: Vec<c64> = branches.iter().map(|b| predict(b.prev, (b.last_mu, b.last.s), t)).collect();
+            let pred: Vec<c64> = branches
+                .iter()
+                .map(|b| predict(b.prev, (b.last_mu, b.last.s), t))
+                .collect();
             let (assignment, worst) = match_modes(&last, &pred, &sp.modes);
             if worst > opt.max_match_cost && t - cur > 1.5 * min_step {
                 stack.push(0.5 * (cur + t));
@@ -206,13 +225,28 @@ pub fn sweep(model: &Model, opt: &SweepOptions, progress: &mut dyn FnMut(usize, 
             stack.pop();
             // Crossings of Re s = 0 within (cur, t]: refine each.
             let lo: Vec<Option<ComplexMode>> = branches.iter().map(|b| Some(b.last.clone())).collect();
-            let hi: Vec<Option<ComplexMode>> = assignment.iter().map(|j| j.map(|j| sp.modes[j].clone())).collect();
+            let hi: Vec<Option<ComplexMode>> = assignment
+                .iter()
+                .map(|j| j.map(|j| sp.modes[j].clone()))
+                .collect();
             for (bi, j) in assignment.iter().enumerate() {
                 let Some(j) = *j else { continue };
                 let (a, b) = (unstable(branches[bi].last.s), unstable(sp.modes[j].s));
                 if a != b {
-                    let kind = if b { Crossing::Onset } else { Crossing::Restabilization };
-                    hopf.push(refine(&mut an, bi, kind, (cur, lo.clone()), (t, hi.clone()), &u, opt)?);
+                    let kind = if b {
+                        Crossing::Onset
+                    } else {
+                        Crossing::Restabilization
+                    };
+                    hopf.push(refine(
+                        &mut an,
+                        bi,
+                        kind,
+                        (cur, lo.clone()),
+                        (t, hi.clone()),
+                        &u,
+                        opt,
+                    )?);
                 }
             }
             let mut taken = vec![false; sp.modes.len()];
@@ -240,7 +274,13 @@ pub fn sweep(model: &Model, opt: &SweepOptions, progress: &mut dyn FnMut(usize, 
                 for b in branches.iter_mut() {
                     b.history.push((b.last_mu == t).then_some(b.last.s));
                 }
-                statics.push(summary(&st, &Spectrum { modes: vec![], real_eigenvalues: sp.real_eigenvalues.clone() }));
+                statics.push(summary(
+                    &st,
+                    &Spectrum {
+                        modes: vec![],
+                        real_eigenvalues: sp.real_eigenvalues.clone(),
+                    },
+                ));
             }
             u = st.u;
             cur = t;
@@ -253,7 +293,12 @@ pub fn sweep(model: &Model, opt: &SweepOptions, progress: &mut dyn FnMut(usize, 
         .iter()
         .enumerate()
         .map(|(index, b)| {
-            let col = |f: &dyn Fn(c64) -> f64| b.history.iter().map(|s| s.map_or(f64::NAN, f)).collect::<Vec<f64>>();
+            let col = |f: &dyn Fn(c64) -> f64| {
+                b.history
+                    .iter()
+                    .map(|s| s.map_or(f64::NAN, f))
+                    .collect::<Vec<f64>>()
+            };
             Branch {
                 index,
                 frequency_hz: col(&|s| s.im / two_pi),
@@ -325,7 +370,11 @@ fn refine(
             m_lo = m_mid;
         }
     }
-    let s = m_hi[b].as_ref().or(m_lo[b].as_ref()).map(|m| m.s).unwrap_or_default();
+    let s = m_hi[b]
+        .as_ref()
+        .or(m_lo[b].as_ref())
+        .map(|m| m.s)
+        .unwrap_or_default();
     Ok(HopfPoint {
         mu: 0.5 * (mu_lo + mu_hi),
         frequency_hz: s.im / (2.0 * std::f64::consts::PI),

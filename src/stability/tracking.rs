@@ -21,7 +21,11 @@ pub fn cost(last: &ComplexMode, predicted: c64, candidate: &ComplexMode) -> f64 
 /// Matches `candidates` to branches given by their last modes and predicted
 /// eigenvalues. Returns, per branch, the index of its candidate (or `None`) and
 /// the largest cost of a made match.
-pub fn match_modes(last: &[&ComplexMode], predicted: &[c64], candidates: &[ComplexMode]) -> (Vec<Option<usize>>, f64) {
+pub fn match_modes(
+    last: &[&ComplexMode],
+    predicted: &[c64],
+    candidates: &[ComplexMode],
+) -> (Vec<Option<usize>>, f64) {
     let cost_matrix: Vec<Vec<f64>> = last
         .iter()
         .zip(predicted)

@@ -36,7 +36,10 @@ pub fn contact_states(model: &Model, mu: f64, u: &[f64]) -> Vec<ContactState> {
         .enumerate()
         .map(|(index, c)| {
             let e = ContactElement::new(c, mu);
-            let local: Vec<f64> = crate::nonlinear::ForceElement::dofs(&e).iter().map(|&d| u[d]).collect();
+            let local: Vec<f64> = crate::nonlinear::ForceElement::dofs(&e)
+                .iter()
+                .map(|&d| u[d])
+                .collect();
             let delta = e.penetration(&local);
             let (fc, k) = e.law.force_and_stiffness(delta);
             ContactState {

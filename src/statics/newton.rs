@@ -67,17 +67,13 @@ struct Problem<'a> {
 impl Problem<'_> {
     /// Residual R = K u + F_nl(u) − λ F_out and its scale.
     fn residual(&self, u: &[f64], lambda: f64, r: &mut [f64], ws: &mut crate::nonlinear::Workspace) -> f64 {
-        let n = u.len();
         self.fnl.eval(u, &[], r, ws);
         let fnl_norm = norm(r);
         let mut ku_norm = 0.0;
-        for i in 0..n {
-            let mut ku = 0.0;
-            for j in 0..n {
-                ku += self.k[(i, j)] * u[j];
-            }
+        for (i, (ri, fi)) in r.iter_mut().zip(&self.load).enumerate() {
+            let ku: f64 = self.k.row(i).iter().zip(u).map(|(k, x)| k * x).sum();
             ku_norm += ku * ku;
-            r[i] += ku - lambda * self.load[i];
+            *ri += ku - lambda * fi;
         }
         let f = lambda * norm(&self.load);
         f.max(ku_norm.sqrt()).max(fnl_norm).max(f64::MIN_POSITIVE)
@@ -184,7 +180,12 @@ pub fn solve_static(model: &Model, mu: f64, opt: &StaticOptions) -> Result<Stati
 }
 
 /// Static equilibrium started from `guess` (e.g. the solution at a nearby μ).
-pub fn solve_static_from(model: &Model, mu: f64, guess: &[f64], opt: &StaticOptions) -> Result<StaticSolution, StaticError> {
+pub fn solve_static_from(
+    model: &Model,
+    mu: f64,
+    guess: &[f64],
+    opt: &StaticOptions,
+) -> Result<StaticSolution, StaticError> {
     let p = Problem {
         k: &model.stiffness,
         fnl: model.nonlinear_forces(mu),
