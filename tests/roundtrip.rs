@@ -32,7 +32,7 @@ fn examples_round_trip_bit_identically() {
 fn awkward_values_round_trip() {
     let mut model = examples::two_mode();
     model.mass[(4, 4)] = 1.0 / 3.0;
-    model.stiffness[(0, 0)] = 12.345678912345679;
+    model.stiffness[(0, 0)] = 1.0e5 / 7.0;
     model.contacts[0].gap = 1e-310; // subnormal
     model.contacts[1].knl = 7.0e300;
     model.mu = 0.1 + 0.2;
