@@ -12,12 +12,24 @@
 //! - [`statics`]: the sliding equilibrium of eq. (4);
 //! - [`stability`]: complex eigenvalue analysis (eqs. 6–8), mode tracking and
 //!   Hopf points versus μ;
+//! - [`time_integration`]: explicit and implicit integrators, runs to the
+//!   stationary state;
 //! - [`report`]: figures and tables;
 //! - [`atomic_file`]: result files written atomically.
 
+// Index loops mirror the equations in the numerical kernels; iterator chains
+// over several arrays at once would hide them.
+#![allow(clippy::needless_range_loop)]
+
 pub mod atomic_file;
+pub mod comparison;
+pub mod harmonic_balance;
 pub mod model;
 pub mod nonlinear;
 pub mod report;
+pub mod signal;
 pub mod stability;
 pub mod statics;
+pub mod steady_response;
+pub mod test_problems;
+pub mod time_integration;

@@ -4,6 +4,8 @@
 //! Exit codes: 0 success, 1 an I/O or internal failure, 2 bad input (usage,
 //! model files, options), 3 a solver that did not converge.
 
+mod compare_cmd;
+mod integrate_cmd;
 mod model_cmd;
 mod output;
 mod source;
@@ -71,6 +73,12 @@ enum Command {
     /// Static equilibrium and complex eigenvalue analysis swept over μ: tracked modes,
     /// Hopf points, propensity indices, the coalescence figure (paper Fig. 2).
     Stability(stability_cmd::StabilityArgs),
+    /// Time integration of the full model from the perturbed static state to the
+    /// stationary vibration: spectra, lines, RMS and peak per dof, limit cycles.
+    Integrate(integrate_cmd::IntegrateArgs),
+    /// Compare a GCHBM solution with a time integration: per-dof errors on peak and
+    /// RMS displacement and velocity, frequencies, line amplitudes, CPU-time ratio.
+    Compare(compare_cmd::CompareArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -84,6 +92,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Model(c) => model_cmd::run(c),
         Command::Stability(a) => stability_cmd::run(a),
+        Command::Integrate(a) => integrate_cmd::run(a),
+        Command::Compare(a) => compare_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,100 @@
+//! Multi-frequency Fourier coefficients of a steady state (eqs. 10–13) in the
+//! result format of `squeal solve`: `k` (one harmonic vector per row, k = 0
+//! first, holding the static part), and `cos`/`sin` coefficients per row and
+//! dof, with the p fundamental frequencies. Time responses come from
+//! [`crate::signal::synthesize`].
+
+use faer::linalg::solvers::SolveLstsq;
+use faer::Mat;
+use serde::{Deserialize, Serialize};
+
+use super::harmonic_set::harmonic_set;
+
+/// U(t) = Σ_r cos[r]·cos((k_r·ω) t) + sin[r]·sin((k_r·ω) t).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Coefficients {
+    pub k: Vec<Vec<i32>>,
+    /// cos[r][dof].
+    pub cos: Vec<Vec<f64>>,
+    /// sin[r][dof].
+    pub sin: Vec<Vec<f64>>,
+}
+
+impl Coefficients {
+    /// Number of dofs.
+    pub fn dofs(&self) -> usize {
+        self.cos.first().map_or(0, Vec::len)
+    }
+
+    /// Checks shapes; a message names what is wrong.
+    pub fn validate(&self, p: usize) -> Result<(), String> {
+        let n = self.dofs();
+        if self.k.is_empty() || self.k.len() != self.cos.len() || self.k.len() != self.sin.len() {
+            return Err(format!(
+                "k, cos and sin must have the same number of rows ({}, {}, {})",
+                self.k.len(),
+                self.cos.len(),
+                self.sin.len()
+            ));
+        }
+        if let Some(r) = self.k.iter().position(|k| k.len() != p) {
+            return Err(format!(
+                "k[{r}] has {} entries for p = {p} frequencies",
+                self.k[r].len()
+            ));
+        }
+        if let Some(r) = (0..self.k.len()).find(|&r| self.cos[r].len() != n || self.sin[r].len() != n) {
+            return Err(format!(
+                "row {r} of cos/sin has the wrong number of dofs (expected {n})"
+            ));
+        }
+        if self.cos.iter().chain(&self.sin).flatten().any(|x| !x.is_finite()) {
+            return Err("cos/sin contain non-finite values".into());
+        }
+        Ok(())
+    }
+
+    /// The coefficients of one dof, as (cos, sin) columns over the rows.
+    pub fn dof(&self, d: usize) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.cos.iter().map(|r| r[d]).collect(),
+            self.sin.iter().map(|r| r[d]).collect(),
+        )
+    }
+
+    /// Least-squares fit of sampled signals `u[dof][sample]` (rate `fs`, first
+    /// sample at t = 0) onto the harmonic set (p = `freqs_hz.len()`, order `nh`).
+    pub fn fit(u: &[Vec<f64>], fs: f64, freqs_hz: &[f64], nh: usize) -> Self {
+        let k = harmonic_set(freqs_hz.len(), nh);
+        let n = u.first().map_or(0, Vec::len);
+        let w: Vec<f64> = k
+            .iter()
+            .map(|kr| {
+                2.0 * std::f64::consts::PI * kr.iter().zip(freqs_hz).map(|(&a, &f)| a as f64 * f).sum::<f64>()
+            })
+            .collect();
+        // Columns: 1, then cos, sin per non-zero harmonic.
+        let m = 2 * k.len() - 1;
+        let basis = Mat::from_fn(n, m, |i, j| {
+            let t = i as f64 / fs;
+            match j {
+                0 => 1.0,
+                j if j % 2 == 1 => (w[j.div_ceil(2)] * t).cos(),
+                j => (w[j / 2] * t).sin(),
+            }
+        });
+        let rhs = Mat::from_fn(n, u.len(), |i, d| u[d][i]);
+        let c = basis.qr().solve_lstsq(&rhs);
+        let dofs = u.len();
+        let mut cos = vec![vec![0.0; dofs]; k.len()];
+        let mut sin = vec![vec![0.0; dofs]; k.len()];
+        for d in 0..dofs {
+            cos[0][d] = c[(0, d)];
+            for r in 1..k.len() {
+                cos[r][d] = c[(2 * r - 1, d)];
+                sin[r][d] = c[(2 * r, d)];
+            }
+        }
+        Coefficients { k, cos, sin }
+    }
+}
