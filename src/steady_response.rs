@@ -180,8 +180,16 @@ mod tests {
             l(153.9, 0.05),
             l(211.0, 0.01),
         ];
-        let f = fundamentals(&lines, 0.05);
-        assert_eq!(f, vec![60.2, 93.7, 211.0]);
+        // 211 Hz is no combination but below 2 % of the strongest line.
+        assert_eq!(fundamentals(&lines, 0.05), vec![60.2, 93.7]);
+        let lines = [
+            l(60.2, 1.0),
+            l(93.7, 0.8),
+            l(120.4, 0.3),
+            l(211.0, 0.05),
+            l(271.2, 0.03),
+        ];
+        assert_eq!(fundamentals(&lines, 0.05), vec![60.2, 93.7, 211.0]);
     }
 
     #[test]

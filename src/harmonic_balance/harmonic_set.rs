@@ -61,7 +61,10 @@ mod tests {
         assert_eq!(h[0], vec![0, 0]);
         assert_eq!(h[1], vec![1, 0]);
         assert_eq!(h[2], vec![0, 1]);
-        assert_eq!(h[3], vec![1, -1]);
+        assert_eq!(h[3], vec![2, 0]);
+        assert_eq!(h[4], vec![1, 1]);
+        assert_eq!(h[5], vec![1, -1]);
+        assert_eq!(h[6], vec![0, 2]);
         for (i, a) in h.iter().enumerate() {
             for b in &h[i + 1..] {
                 let neg: Vec<i32> = b.iter().map(|x| -x).collect();

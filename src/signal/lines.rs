@@ -29,7 +29,9 @@
 //!    all other lines, followed by a joint amplitude fit, for a few sweeps.
 //!
 //! For noise-free multi-sine records of a few hundred periods the frequencies
-//! come out to ~1e-9 relative and amplitudes to ~1e-9, limited by round-off.
+//! come out better than 1e-8 relative and the amplitudes better than 1e-6
+//! (typically 1e-10 and 1e-12), limited by round-off; the cost is a few tens
+//! of O(N) passes per line (tens of milliseconds for N = 2·10⁴ and a few lines).
 //! Phases refer to `t = n / fs` with the first sample at t = 0.
 
 use realfft::RealFftPlanner;
@@ -46,8 +48,7 @@ pub struct Line {
     pub phase: f64,
 }
 
-/// Samples per block between exact `sin_cos` evaluations of the phasor
-/// recurrence.
+/// Samples per block of the phasor tables (one exact `sin_cos` per block).
 const BLOCK: usize = 256;
 /// Lines weaker than this relative to the strongest are never reported (they
 /// would be round-off).
@@ -459,7 +460,7 @@ fn brent_min(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, tol: f64) ->
 
 /// Coarse estimate of the strongest line of a Hann spectrum: frequency by
 /// log-magnitude interpolation, amplitude corrected for coherent gain and
-/// scalloping. `exclude` lists frequencies whose main lobes are skipped.
+/// scalloping.
 struct Detector {
     n: usize,
     n_fft: usize,
@@ -481,7 +482,8 @@ impl Detector {
         }
     }
 
-    /// Strongest admissible peak of `r` as `(frequency, amplitude)`.
+    /// Strongest admissible peak of `r` as `(frequency, amplitude)`; the main
+    /// lobes (±2 fs/N) around the frequencies in `exclude` are skipped.
     fn strongest(&self, r: &[f64], exclude: &[f64]) -> Option<(f64, f64)> {
         let m = r.iter().sum::<f64>() / self.n as f64;
         let mut input = self.fft.make_input_vec();
@@ -758,12 +760,21 @@ mod tests {
     #[test]
     fn coarse_detection_alone_is_within_target() {
         // The interpolated, scalloping-corrected Hann peak, before any fit.
-        let (parts, fs, n) = paper_case();
-        let x = multisine(&parts[..1], fs, n);
+        let (_, fs, n) = paper_case();
         let det = Detector::new(n, fs);
-        let (f, a) = det.strongest(&x, &[]).unwrap();
-        assert!(((f - 60.3) / 60.3).abs() < 1e-4, "{f}");
-        assert!((a - 1.0).abs() < 0.01, "{a}");
+        let fft_bin = fs / det.n_fft as f64;
+        // Lines at eighths of a padded bin: uncorrected scalloping would
+        // cost up to 4 % here.
+        let mut worst = 0.0_f64;
+        for j in 0..8 {
+            let f0 = 60.3 + fft_bin * f64::from(j) / 8.0;
+            let x = multisine(&[(f0, 1.0, 0.4)], fs, n);
+            let (f, a) = det.strongest(&x, &[]).unwrap();
+            assert!(((f - f0) / f0).abs() < 1e-4, "{f} vs {f0}");
+            assert!((a - 1.0).abs() < 0.01, "{a} at {f0}");
+            worst = worst.max((a - 1.0).abs());
+        }
+        assert!(worst < 2e-3, "{worst}");
         // The Hann kernel: 1 at the centre, −1.42 dB at half a bin, zero at 2.
         assert_eq!(hann_kernel(0.0), 1.0);
         assert!((hann_kernel(0.5) - 0.848_826_363).abs() < 1e-8);

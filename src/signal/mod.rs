@@ -9,7 +9,7 @@
 //! nothing here assumes a periodic record: windows never need to contain an
 //! integer number of periods.
 //!
-//! - [`welch`]: one-sided power spectral density by Welch's averaged,
+//! - [`welch`](mod@welch): one-sided power spectral density by Welch's averaged,
 //!   windowed periodogram, scaled so that its integral is the variance.
 //! - [`lines`]: extraction of discrete spectral lines (frequency, amplitude and
 //!   phase of each sinusoid), precise far beyond the FFT bin width.

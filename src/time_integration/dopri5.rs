@@ -207,7 +207,8 @@ impl Dopri5 {
         }
         loop {
             let mut h = self.h.min(self.opt.h_max);
-            let last = self.t + h >= t_stop;
+            // Stretch a step that would leave less than 1 % of itself to t_stop.
+            let last = self.t + 1.01 * h >= t_stop;
             if last {
                 h = t_stop - self.t;
             }
