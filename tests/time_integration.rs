@@ -198,7 +198,7 @@ fn integrators_agree_on_the_contact_model() {
             .fold(0.0, f64::max)
     };
     let scale = dev(&rk.last.u);
-    assert!(scale > 100.0 * amp * 0.01, "no growth: {scale:e}");
+    assert!(scale > 10.0 * amp, "no growth: {scale:e}");
     let diff = rk
         .last
         .u
