@@ -315,3 +315,41 @@ fn unknown_example_and_parameter() {
     assert_eq!(code, 2);
     assert!(err.contains("mass positive definite"), "{err}");
 }
+
+#[test]
+fn integrate_and_compare_reject_bad_options() {
+    let out = tempfile::tempdir().unwrap();
+    let o = out.path().to_str().unwrap();
+    for (args, phrase) in [
+        (
+            vec!["integrate", "--example", "hoffmann", "--mu=-1", "--out", o],
+            "--mu -1",
+        ),
+        (
+            vec!["integrate", "--example", "hoffmann", "--dofs", "9", "--out", o],
+            "--dofs: dof 9 is out of range",
+        ),
+        (
+            vec!["integrate", "--example", "hoffmann", "--t-end", "0", "--out", o],
+            "--t-end 0",
+        ),
+        (
+            vec!["integrate", "--example", "hoffmann", "--rho-inf", "2", "--out", o],
+            "--rho-inf 2",
+        ),
+    ] {
+        let (code, err) = squeal(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(phrase), "{args:?}: {err}");
+        assert_eq!(fs::read_dir(out.path()).unwrap().count(), 0);
+    }
+    let junk = out.path().join("junk.json");
+    fs::write(&junk, "{\"converged\": true}").unwrap();
+    let (code, err) = squeal(&["compare", junk.to_str().unwrap(), "/nonexistent/time.json"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("junk.json") && err.contains("not a solve result"),
+        "{err}"
+    );
+    fs::remove_file(&junk).unwrap();
+}
