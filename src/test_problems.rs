@@ -66,3 +66,54 @@ impl LinearOscillator {
         (x, v)
     }
 }
+
+/// The law F_nl = −ε(1 − x² − ẋ²/ω²)ẋ on one dof: with K = ω², the oscillator
+/// ẍ + ω²x − ε(1 − x² − ẋ²/ω²)ẋ = 0 has the exact limit cycle x = cos ωt
+/// (SPEC §6), which every Nh must reproduce.
+#[derive(Clone, Debug)]
+pub struct CircleDamping {
+    dof: [usize; 1],
+    pub epsilon: f64,
+    pub omega: f64,
+}
+
+impl crate::nonlinear::ForceElement for CircleDamping {
+    fn dofs(&self) -> &[usize] {
+        &self.dof
+    }
+    fn uses_velocity(&self) -> bool {
+        true
+    }
+    fn force(&self, u: &[f64], v: &[f64], f: &mut [f64]) {
+        let w2 = self.omega * self.omega;
+        f[0] = -self.epsilon * (1.0 - u[0] * u[0] - v[0] * v[0] / w2) * v[0];
+    }
+    fn tangent(&self, u: &[f64], v: &[f64], f: &mut [f64], dfdu: &mut [f64], dfdv: &mut [f64]) {
+        let w2 = self.omega * self.omega;
+        self.force(u, v, f);
+        dfdu[0] = 2.0 * self.epsilon * u[0] * v[0];
+        dfdv[0] = -self.epsilon * (1.0 - u[0] * u[0] - 3.0 * v[0] * v[0] / w2);
+    }
+}
+
+/// The oscillator of [`CircleDamping`].
+pub fn circle_oscillator(epsilon: f64, omega: f64) -> SecondOrderSystem {
+    let mut fnl = NonlinearForces::new(1);
+    fnl.push(Box::new(CircleDamping {
+        dof: [0],
+        epsilon,
+        omega,
+    }));
+    SecondOrderSystem::new(
+        Mat::identity(1, 1),
+        Mat::zeros(1, 1),
+        Mat::from_fn(1, 1, |_, _| omega * omega),
+        vec![0.0],
+        fnl,
+    )
+    .expect("identity mass")
+}
+
+/// Two uncoupled van der Pol oscillators ω = (1, √2), ε = 0.1: a p = 2 torus
+/// with Ω = (0.9993755534, 1.4137718163) (SPEC §6).
+pub const TWO_VDP_OMEGA: [f64; 2] = [0.9993755534, 1.4137718163];

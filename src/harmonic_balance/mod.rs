@@ -1,8 +1,21 @@
-//! Harmonic balance (paper §4). So far: the harmonic set of eq. (14) and the
-//! multi-frequency coefficient format of eqs. (10)–(13).
+//! The Generalized Constrained Harmonic Balance Method (paper §4, SPEC §4):
+//! the harmonic set of eq. (14) ([`harmonic_set`]), the hyper-time AFT of
+//! eq. (23) ([`aft`]), the residual of eq. (17) with the dynamic stiffness of
+//! eq. (19) and its analytic Jacobian ([`residual`]), the real-part constraint
+//! J₂ of eqs. (26)–(30) ([`constraint`]), the start of eq. (38)
+//! ([`initialization`]), the Levenberg–Marquardt solve ([`gchbm`]), and the
+//! coefficient result format ([`coefficients`]).
 
+pub mod aft;
 pub mod coefficients;
+pub mod constraint;
+pub mod gchbm;
 pub mod harmonic_set;
+pub mod initialization;
+pub mod residual;
 
 pub use coefficients::Coefficients;
+pub use gchbm::{solve, GchbmOptions, Iteration, Solution, Start};
 pub use harmonic_set::{harmonic_count, harmonic_set};
+pub use initialization::{estimate_eta, initial_guess, StartMode};
+pub use residual::HbProblem;

@@ -1,0 +1,164 @@
+//! The constraint J₂ of eqs. (26)–(30): the p eigenvalues φⱼ of an equivalent
+//! linear system that continue the unstable modes must have Re φⱼ = 0.
+//!
+//! Implemented: the per-mode describing function of SPEC §4. Each element's
+//! force depends on one scalar input δ = a·u − gap, so κᵢⱼ = F̂ᵢ(eⱼ)/δ̂ᵢ(eⱼ), the
+//! ratio of the complex eⱼ-harmonics of force and input, is an exact
+//! describing function for fundamental j. The equivalent system of mode j is
+//! M, D + Σ (Im κᵢⱼ/ωⱼ) bᵢaᵢᵀ, K + Σ Re κᵢⱼ bᵢaᵢᵀ, whose eigenvalue iωⱼ is exact
+//! whenever the harmonic balance holds; so J₂ only excludes the trivial
+//! solution and never fights J₁. An element that does not see harmonic eⱼ
+//! (|δ̂| negligible) enters with its mean tangent. The gradient of Re φⱼ comes
+//! from the analytic eigenvalue sensitivity with the left eigenvector:
+//! dφ = −yᵀ(dK + φ dD)ψ with y = M⁻ᵀ w_v (w the left vector of the first-order
+//! matrix normalized to wᵀ[ψ; φψ] = 1).
+
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
+
+use super::residual::{Evaluation, HbProblem};
+use crate::stability::{mac, FirstOrder};
+
+/// One mode's constraint value and gradient.
+pub struct ModeConstraint {
+    /// The tracked eigenvalue φⱼ of the equivalent system.
+    pub phi: c64,
+    /// Its mode shape (unit norm).
+    pub shape: Vec<c64>,
+    /// ∂Re φⱼ/∂z (length N) and ∂Re φⱼ/∂ω (length p); empty without Jacobian.
+    pub grad_z: Vec<f64>,
+    pub grad_w: Vec<f64>,
+}
+
+/// Why the constraint cannot be evaluated.
+#[derive(Debug, thiserror::Error)]
+pub enum ConstraintError {
+    #[error("the equivalent linear system of mode {0} has no oscillating mode")]
+    NoMode(usize),
+    #[error("eigenvalue analysis of the equivalent system failed: {0}")]
+    Cea(String),
+}
+
+/// Re φⱼ and its gradient for fundamental `j`. `eval` must come from
+/// `prob.evaluate(z, omega, jacobian)`; the gradient is computed when the
+/// evaluation carries the Jacobian. `reference` is the shape of the mode to
+/// continue (its previous shape, or the CEA mode at the start).
+pub fn describing_constraint(
+    prob: &HbProblem,
+    eval: &Evaluation,
+    z: &[f64],
+    omega: &[f64],
+    j: usize,
+    reference: &[c64],
+) -> Result<ModeConstraint, ConstraintError> {
+    let (n, nc, p) = (prob.n, prob.n_coef, prob.p);
+    let sys = prob.sys;
+    let rj = prob.fundamental_row(j);
+    let (ca, cb) = (2 * rj - 1, 2 * rj);
+    let wj = omega[j];
+    // κ per element and the δ̂ threshold.
+    let deltas: Vec<c64> = eval
+        .element_io
+        .iter()
+        .map(|io| {
+            let da: f64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| a * z[ca * n + g]).sum();
+            let db: f64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| a * z[cb * n + g]).sum();
+            c64::new(da, -db)
+        })
+        .collect();
+    let dmax = deltas.iter().map(|d| d.norm()).fold(0.0, f64::max);
+    let with_grad = !eval.element_io.first().is_none_or(|io| io.dfdz.is_empty()) && eval.drdz.is_some();
+    let mut kappa = Vec::with_capacity(deltas.len());
+    for (io, &dh) in eval.element_io.iter().zip(&deltas) {
+        let fh = c64::new(io.f[ca], -io.f[cb]);
+        if dh.norm() > 1e-9 * dmax && dmax > 0.0 {
+            kappa.push((fh / dh, true));
+        } else {
+            // Mean tangent: ∂f̂₀/∂δ₀ via a local dof with a ≠ 0.
+            let m = io.dofs.len();
+            let l = (0..m).find(|&l| io.a[l] != 0.0).unwrap_or(0);
+            let mean = if io.dfdz.is_empty() {
+                0.0
+            } else {
+                io.dfdz[l * nc] / io.a[l]
+            };
+            kappa.push((c64::new(mean, 0.0), false));
+        }
+    }
+    let mut keq = sys.k.clone();
+    let mut deq = sys.d.clone();
+    for (io, &(k, _)) in eval.element_io.iter().zip(&kappa) {
+        for (r, &gr) in io.dofs.iter().enumerate() {
+            for (c, &gc) in io.dofs.iter().enumerate() {
+                let pbc = io.b[r] * io.a[c];
+                keq[(gr, gc)] += k.re * pbc;
+                deq[(gr, gc)] += k.im / wj * pbc;
+            }
+        }
+    }
+    let fo = FirstOrder::new(&sys.m, &deq, &keq).map_err(|e| ConstraintError::Cea(e.to_string()))?;
+    let sp = fo
+        .spectrum(&keq, with_grad)
+        .map_err(|e| ConstraintError::Cea(e.to_string()))?;
+    // The mode continuing `reference`: near iωⱼ, similar shape.
+    let target = c64::new(0.0, wj);
+    let best = sp
+        .modes
+        .iter()
+        .min_by(|a, b| {
+            let ca_ = (a.s - target).norm() / wj + (1.0 - mac(&a.shape, reference));
+            let cb_ = (b.s - target).norm() / wj + (1.0 - mac(&b.shape, reference));
+            ca_.total_cmp(&cb_)
+        })
+        .ok_or(ConstraintError::NoMode(j))?;
+    let phi = best.s;
+    let (mut grad_z, mut grad_w) = (Vec::new(), Vec::new());
+    if with_grad {
+        grad_z = vec![0.0; prob.len()];
+        grad_w = vec![0.0; p];
+        // y = M⁻ᵀ w_v.
+        let wv = faer::Col::<c64>::from_fn(n, |i| best.left[n + i]);
+        let mt = Mat::<c64>::from_fn(n, n, |i, k| c64::new(sys.m[(k, i)], 0.0));
+        let y = mt.partial_piv_lu().solve(&wv);
+        for ((io, &(k, exact)), &dh) in eval.element_io.iter().zip(&kappa).zip(&deltas) {
+            if !exact {
+                continue; // mean-tangent elements: κ held fixed (see module docs)
+            }
+            let yb: c64 = io.dofs.iter().zip(&io.b).map(|(&g, &b)| y[g] * b).sum();
+            let apsi: c64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| best.shape[g] * a).sum();
+            let beta = -(yb * apsi);
+            // dφ = β (dRe κ + φ d(Im κ)/ωⱼ − φ Im κ dωⱼ/ωⱼ²); dκ = (dF̂ − κ dδ̂)/δ̂.
+            let m = io.dofs.len();
+            let inv = 1.0 / dh;
+            let push = |dk: c64| -> f64 { (beta * (c64::new(dk.re, 0.0) + phi * dk.im / wj)).re };
+            for l in 0..m {
+                for c in 0..nc {
+                    let df = c64::new(
+                        io.dfdz[ca * m * nc + l * nc + c],
+                        -io.dfdz[cb * m * nc + l * nc + c],
+                    );
+                    let mut dd = c64::new(0.0, 0.0);
+                    if c == ca {
+                        dd = c64::new(io.a[l], 0.0);
+                    } else if c == cb {
+                        dd = c64::new(0.0, -io.a[l]);
+                    }
+                    let dk = (df - k * dd) * inv;
+                    grad_z[c * n + io.dofs[l]] += push(dk);
+                }
+            }
+            for jf in 0..p {
+                let df = c64::new(io.dfdw[ca * p + jf], -io.dfdw[cb * p + jf]);
+                let dk = df * inv;
+                grad_w[jf] += push(dk);
+            }
+            grad_w[j] += (beta * (-phi * k.im / (wj * wj))).re;
+        }
+    }
+    Ok(ModeConstraint {
+        phi,
+        shape: best.shape.clone(),
+        grad_z,
+        grad_w,
+    })
+}

@@ -1,0 +1,266 @@
+//! The GCHBM solve (paper §4.3 with SPEC §4's changes): unknowns are the Fourier
+//! coefficients z and the p frequencies ω; equations are the harmonic balance
+//! R = 0 (J₁, eq. 24), one phase condition per fundamental, and the p real-part
+//! constraints Re φⱼ = 0 (J₂). The over-determined, consistent system is solved
+//! by a scaled Levenberg–Marquardt method with the analytic Jacobian.
+
+use faer::linalg::solvers::Solve;
+use faer::{c64, Col, Mat};
+use serde::Serialize;
+
+use super::constraint::{describing_constraint, ConstraintError};
+use super::residual::HbProblem;
+
+/// Settings.
+#[derive(Clone, Debug)]
+pub struct GchbmOptions {
+    /// J₁ = ‖R‖ / scale below this (scale = max(‖F̂_out‖, ‖Λz‖, ‖F̂_nl‖)).
+    pub eps1: f64,
+    /// J₂ = maxⱼ |Re φⱼ| / ωⱼ below this.
+    pub eps2: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for GchbmOptions {
+    fn default() -> Self {
+        GchbmOptions {
+            eps1: 1e-9,
+            eps2: 1e-9,
+            max_iterations: 200,
+        }
+    }
+}
+
+/// A starting point.
+#[derive(Clone, Debug)]
+pub struct Start {
+    pub z: Vec<f64>,
+    pub omega: Vec<f64>,
+    /// Shapes of the modes to continue (for the constraint's mode tracking).
+    pub shapes: Vec<Vec<c64>>,
+    /// Per fundamental, the dof whose eⱼ sine coefficient is held at 0.
+    pub phase_dofs: Vec<usize>,
+}
+
+/// One iteration of the history (the paper's Figs. 11 and 20).
+#[derive(Clone, Debug, Serialize)]
+pub struct Iteration {
+    pub iteration: usize,
+    pub j1: f64,
+    pub j2: f64,
+    pub real_parts: Vec<f64>,
+    pub frequencies_hz: Vec<f64>,
+    pub lambda: f64,
+}
+
+/// The outcome.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    pub converged: bool,
+    pub z: Vec<f64>,
+    pub omega: Vec<f64>,
+    pub iterations: usize,
+    pub j1: f64,
+    pub j2: f64,
+    pub real_parts: Vec<f64>,
+    pub history: Vec<Iteration>,
+    /// Why it stopped.
+    pub diagnosis: String,
+}
+
+struct Point {
+    f: Vec<f64>,
+    jac: Option<Mat<f64>>,
+    j1: f64,
+    j2: f64,
+    re: Vec<f64>,
+    shapes: Vec<Vec<c64>>,
+}
+
+fn evaluate(
+    prob: &mut HbProblem,
+    x: &[f64],
+    start: &Start,
+    shapes: &[Vec<c64>],
+    r_scale: f64,
+    a_scale: f64,
+    jac: bool,
+) -> Result<Point, ConstraintError> {
+    let nz = prob.len();
+    let p = prob.p;
+    let n = prob.n;
+    let (z, omega) = x.split_at(nz);
+    let ev = prob.evaluate(z, omega, jac);
+    let m = nz + 2 * p;
+    let mut f = vec![0.0; m];
+    for i in 0..nz {
+        f[i] = ev.r[i] / r_scale;
+    }
+    let mut re = Vec::with_capacity(p);
+    let mut new_shapes = Vec::with_capacity(p);
+    let mut jm = jac.then(|| Mat::<f64>::zeros(m, nz + p));
+    if let (Some(j), Some(dz), Some(dw)) = (jm.as_mut(), ev.drdz.as_ref(), ev.drdw.as_ref()) {
+        for r in 0..nz {
+            for c in 0..nz {
+                j[(r, c)] = dz[(r, c)] / r_scale;
+            }
+            for c in 0..p {
+                j[(r, nz + c)] = dw[(r, c)] / r_scale;
+            }
+        }
+    }
+    for jf in 0..p {
+        let row = prob.fundamental_row(jf);
+        let idx = (2 * row) * n + start.phase_dofs[jf];
+        f[nz + jf] = z[idx] / a_scale;
+        if let Some(j) = jm.as_mut() {
+            j[(nz + jf, idx)] = 1.0 / a_scale;
+        }
+        let c = describing_constraint(prob, &ev, z, omega, jf, &shapes[jf])?;
+        f[nz + p + jf] = c.phi.re / omega[jf];
+        if let Some(j) = jm.as_mut() {
+            for (k, g) in c.grad_z.iter().enumerate() {
+                j[(nz + p + jf, k)] = g / omega[jf];
+            }
+            for (k, g) in c.grad_w.iter().enumerate() {
+                j[(nz + p + jf, nz + k)] = g / omega[jf];
+            }
+            j[(nz + p + jf, nz + jf)] -= c.phi.re / (omega[jf] * omega[jf]);
+        }
+        re.push(c.phi.re);
+        new_shapes.push(c.shape);
+    }
+    let j1 = ev.r.iter().map(|x| x * x).sum::<f64>().sqrt() / ev.scale;
+    let j2 = re
+        .iter()
+        .zip(omega)
+        .map(|(r, w)| (r / w).abs())
+        .fold(0.0, f64::max);
+    Ok(Point {
+        f,
+        jac: jm,
+        j1,
+        j2,
+        re,
+        shapes: new_shapes,
+    })
+}
+
+fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// Solves from `start`.
+pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solution {
+    let nz = prob.len();
+    let p = prob.p;
+    let mut x: Vec<f64> = start.z.iter().chain(&start.omega).copied().collect();
+    let r_scale = prob.evaluate(&start.z, &start.omega, false).scale;
+    let a_scale = {
+        let n = prob.n;
+        start.z[n..]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(f64::MIN_POSITIVE)
+    };
+    let mut shapes = start.shapes.clone();
+    let mut history = Vec::new();
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let fail = |x: Vec<f64>, history: Vec<Iteration>, it: usize, why: String| {
+        let last = history.last().cloned();
+        Solution {
+            converged: false,
+            omega: x[nz..].to_vec(),
+            z: x[..nz].to_vec(),
+            iterations: it,
+            j1: last.as_ref().map_or(f64::NAN, |l| l.j1),
+            j2: last.as_ref().map_or(f64::NAN, |l| l.j2),
+            real_parts: last.map_or(vec![], |l| l.real_parts),
+            history,
+            diagnosis: why,
+        }
+    };
+    let mut pt = match evaluate(prob, &x, start, &shapes, r_scale, a_scale, true) {
+        Ok(p) => p,
+        Err(e) => return fail(x, history, 0, e.to_string()),
+    };
+    let mut lambda = 1e-3;
+    let mut dscale = vec![0.0f64; nz + p];
+    for it in 0..=opt.max_iterations {
+        history.push(Iteration {
+            iteration: it,
+            j1: pt.j1,
+            j2: pt.j2,
+            real_parts: pt.re.clone(),
+            frequencies_hz: x[nz..].iter().map(|w| w / two_pi).collect(),
+            lambda,
+        });
+        if pt.j1 < opt.eps1 && pt.j2 < opt.eps2 {
+            return Solution {
+                converged: true,
+                z: x[..nz].to_vec(),
+                omega: x[nz..].to_vec(),
+                iterations: it,
+                j1: pt.j1,
+                j2: pt.j2,
+                real_parts: pt.re.clone(),
+                history,
+                diagnosis: "converged".into(),
+            };
+        }
+        if it == opt.max_iterations {
+            break;
+        }
+        let j = pt.jac.as_ref().expect("jacobian");
+        let jt = j.transpose();
+        let jtj = jt * j;
+        let g = jt * Col::<f64>::from_fn(pt.f.len(), |i| pt.f[i]);
+        for k in 0..nz + p {
+            dscale[k] = dscale[k].max(jtj[(k, k)].sqrt()).max(1e-300);
+        }
+        let cost0 = norm(&pt.f);
+        let mut accepted = false;
+        for _ in 0..30 {
+            let mut a = jtj.clone();
+            for k in 0..nz + p {
+                a[(k, k)] += lambda * dscale[k] * dscale[k];
+            }
+            let step = a.partial_piv_lu().solve(-&g);
+            if step.iter().any(|v| !v.is_finite()) {
+                lambda *= 10.0;
+                continue;
+            }
+            let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+            if trial[nz..].iter().any(|w| *w <= 0.0) {
+                lambda *= 4.0;
+                continue;
+            }
+            match evaluate(prob, &trial, start, &shapes, r_scale, a_scale, false) {
+                Ok(tp) if norm(&tp.f) < cost0 => {
+                    x = trial;
+                    lambda = (lambda / 3.0).max(1e-12);
+                    accepted = true;
+                    break;
+                }
+                _ => lambda *= 4.0,
+            }
+        }
+        if !accepted {
+            return fail(x, history, it + 1, "stalled: no step reduces the residual (initial amplitude too far, or Nh too small for this response)".into());
+        }
+        pt = match evaluate(prob, &x, start, &shapes, r_scale, a_scale, true) {
+            Ok(p) => p,
+            Err(e) => return fail(x, history, it + 1, e.to_string()),
+        };
+        shapes = pt.shapes.clone();
+        if pt.f.iter().any(|v| !v.is_finite()) {
+            return fail(x, history, it + 1, "non-finite residual".into());
+        }
+    }
+    fail(
+        x,
+        history,
+        opt.max_iterations,
+        format!("no convergence in {} iterations", opt.max_iterations),
+    )
+}

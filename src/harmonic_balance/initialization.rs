@@ -1,0 +1,133 @@
+//! The start of a GCHBM solve (eq. 38): the static part from the equilibrium,
+//! the first harmonic of each fundamental from its unstable complex mode,
+//! a = 2η·Re Ψⱼ and b = −2η·Im Ψⱼ, and the frequencies from the CEA.
+//!
+//! Normalization of Ψⱼ: unit 2-norm with its largest component real and
+//! positive (as `stability::cea` returns it), so the first-harmonic amplitude of
+//! dof d is 2η|Ψⱼ,d| and the sine coefficient of the largest component is 0,
+//! which is also the phase condition. η is chosen per mode as the amplitude at
+//! which the describing-function equivalent system of that mode alone has
+//! Re φⱼ = 0 (a one-harmonic describing-function estimate of the limit cycle).
+
+use faer::c64;
+
+use super::constraint::describing_constraint;
+use super::gchbm::Start;
+use super::residual::HbProblem;
+
+/// An unstable mode to start from.
+#[derive(Clone, Debug)]
+pub struct StartMode {
+    /// CEA eigenvalue (Im = ω).
+    pub s: c64,
+    /// Unit-norm shape, largest component real positive.
+    pub shape: Vec<c64>,
+}
+
+/// z and ω of eq. (38) for amplitudes `etas`.
+pub fn initial_guess(prob: &HbProblem, u_static: &[f64], modes: &[StartMode], etas: &[f64]) -> Start {
+    let n = prob.n;
+    let mut z = vec![0.0; prob.len()];
+    z[..n].copy_from_slice(u_static);
+    let mut phase_dofs = Vec::new();
+    for (j, (m, &eta)) in modes.iter().zip(etas).enumerate() {
+        let r = prob.fundamental_row(j);
+        for d in 0..n {
+            z[(2 * r - 1) * n + d] = 2.0 * eta * m.shape[d].re;
+            z[(2 * r) * n + d] = -2.0 * eta * m.shape[d].im;
+        }
+        let dmax = (0..n)
+            .max_by(|&a, &b| m.shape[a].norm().total_cmp(&m.shape[b].norm()))
+            .unwrap_or(0);
+        z[(2 * r) * n + dmax] = 0.0;
+        phase_dofs.push(dmax);
+    }
+    Start {
+        z,
+        omega: modes.iter().map(|m| m.s.im).collect(),
+        shapes: modes.iter().map(|m| m.shape.clone()).collect(),
+        phase_dofs,
+    }
+}
+
+/// Re φⱼ of mode j alone at amplitude η.
+fn real_part_at(
+    prob: &mut HbProblem,
+    u_static: &[f64],
+    modes: &[StartMode],
+    j: usize,
+    eta: f64,
+) -> Option<f64> {
+    let mut etas = vec![0.0; modes.len()];
+    etas[j] = eta;
+    let st = initial_guess(prob, u_static, modes, &etas);
+    let ev = prob.evaluate(&st.z, &st.omega, false);
+    describing_constraint(prob, &ev, &st.z, &st.omega, j, &modes[j].shape)
+        .ok()
+        .map(|c| c.phi.re)
+}
+
+/// The describing-function amplitude estimate η for mode j: scanned on a
+/// logarithmic grid over [1e-4, 10]·`length`, refined by bisection; `None` if
+/// Re φⱼ does not change sign from + to − on the grid.
+pub fn estimate_eta(
+    prob: &mut HbProblem,
+    u_static: &[f64],
+    modes: &[StartMode],
+    j: usize,
+    length: f64,
+) -> Option<f64> {
+    let grid: Vec<f64> = (0..=40)
+        .map(|i| length * 10f64.powf(-4.0 + 5.0 * i as f64 / 40.0))
+        .collect();
+    let mut prev: Option<(f64, f64)> = None;
+    for &eta in &grid {
+        let re = real_part_at(prob, u_static, modes, j, eta)?;
+        if let Some((e0, r0)) = prev {
+            if r0 > 0.0 && re <= 0.0 {
+                let (mut lo, mut hi) = (e0, eta);
+                for _ in 0..40 {
+                    let mid = (lo * hi).sqrt();
+                    match real_part_at(prob, u_static, modes, j, mid) {
+                        Some(r) if r > 0.0 => lo = mid,
+                        Some(_) => hi = mid,
+                        None => break,
+                    }
+                }
+                return Some((lo * hi).sqrt());
+            }
+        }
+        prev = Some((eta, re));
+    }
+    None
+}
+
+/// The unstable modes of the linearization of `sys` about (u_static, 0),
+/// most unstable first: the CEA of eqs. (6)–(8) including velocity tangents.
+pub fn unstable_modes(
+    sys: &crate::time_integration::SecondOrderSystem,
+    u_static: &[f64],
+) -> Result<Vec<StartMode>, String> {
+    let n = sys.dofs();
+    let mut f = vec![0.0; n];
+    let mut kt = faer::Mat::<f64>::zeros(n, n);
+    let mut ct = faer::Mat::<f64>::zeros(n, n);
+    let mut ws = sys.fnl.workspace();
+    sys.fnl
+        .tangent(u_static, &vec![0.0; n], &mut f, &mut kt, Some(&mut ct), &mut ws);
+    let k = &sys.k + &kt;
+    let d = &sys.d + &ct;
+    let fo = crate::stability::FirstOrder::new(&sys.m, &d, &k).map_err(|e| e.to_string())?;
+    let sp = fo.spectrum(&k, false).map_err(|e| e.to_string())?;
+    let mut modes: Vec<StartMode> = sp
+        .modes
+        .into_iter()
+        .filter(|m| m.s.re > 0.0)
+        .map(|m| StartMode {
+            s: m.s,
+            shape: m.shape,
+        })
+        .collect();
+    modes.sort_by(|a, b| b.s.re.total_cmp(&a.s.re));
+    Ok(modes)
+}

@@ -1,0 +1,381 @@
+//! The harmonic-balance residual of eq. (17), Λ(ω) z + F̂_nl(z, ω) − F̂_out, with
+//! the block dynamic stiffness of eqs. (18)–(19), the nonlinear force
+//! coefficients from the hyper-time AFT of eq. (23), and its analytic Jacobian
+//! with respect to the coefficients and the fundamental frequencies.
+//!
+//! Layout: z holds the coefficients as n_coef blocks of n dofs,
+//! z[c·n + dof], with c = 0 the constant, c = 2r − 1 the cosine and c = 2r the
+//! sine of harmonic r (eq. 20). The unknown vector is x = [z; ω].
+
+use faer::Mat;
+
+use super::aft::Aft;
+use super::harmonic_set::harmonic_set;
+use crate::nonlinear::ForceElement;
+use crate::time_integration::SecondOrderSystem;
+
+/// The harmonic-balance problem of a system on a harmonic set.
+pub struct HbProblem<'a> {
+    pub sys: &'a SecondOrderSystem,
+    pub harmonics: Vec<Vec<i32>>,
+    pub p: usize,
+    pub n: usize,
+    pub n_coef: usize,
+    aft: Aft,
+    /// ∂/∂τⱼ on one scalar's coefficients: row-major n_coef × n_coef, per j.
+    dtau: Vec<Vec<f64>>,
+}
+
+/// A scalar-input element seen by the constraint: input δ = a·u_local − gap,
+/// local force b·f; `f` holds the coefficients of the scalar force f, and (with
+/// the Jacobian) `dfdz` its derivative with respect to the local displacement
+/// coefficients (row-major n_coef × (m·n_coef), column = local dof·n_coef + c)
+/// and `dfdw` with respect to ω (n_coef × p).
+pub struct ScalarIo {
+    pub dofs: Vec<usize>,
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+    pub gap: f64,
+    pub f: Vec<f64>,
+    pub dfdz: Vec<f64>,
+    pub dfdw: Vec<f64>,
+}
+
+/// Residual and optionally Jacobian blocks.
+pub struct Evaluation {
+    pub r: Vec<f64>,
+    /// ∂R/∂z (N × N), present when asked.
+    pub drdz: Option<Mat<f64>>,
+    /// ∂R/∂ω (N × p), present when asked.
+    pub drdw: Option<Mat<f64>>,
+    /// F̂_nl, per element: the element's local force coefficients
+    /// `[local dof][n_coef]`.
+    pub element_forces: Vec<Vec<Vec<f64>>>,
+    /// Per element, its scalar input/output structure (see [`ScalarIo`]).
+    pub element_io: Vec<ScalarIo>,
+    /// Scale of the relative residual J₁: max(‖F̂_out‖, ‖(K, ω²M, ωD) z‖, ‖F̂_nl‖).
+    pub scale: f64,
+}
+
+impl<'a> HbProblem<'a> {
+    /// The problem for `p` fundamentals and order `nh`, with `n_tau` samples per
+    /// torus axis.
+    pub fn new(sys: &'a SecondOrderSystem, p: usize, nh: usize, n_tau: usize) -> Self {
+        let harmonics = harmonic_set(p, nh);
+        let n_coef = 2 * harmonics.len() - 1;
+        let aft = Aft::new(&harmonics, n_tau);
+        let mut dtau = Vec::new();
+        for j in 0..p {
+            let mut m = vec![0.0; n_coef * n_coef];
+            for (r, k) in harmonics.iter().enumerate().skip(1) {
+                let kj = k[j] as f64;
+                let (ca, cb) = (2 * r - 1, 2 * r);
+                // d/dτⱼ (a cos θ + b sin θ) = kⱼ b cos θ − kⱼ a sin θ.
+                m[ca * n_coef + cb] = kj;
+                m[cb * n_coef + ca] = -kj;
+            }
+            dtau.push(m);
+        }
+        HbProblem {
+            sys,
+            p,
+            n: sys.dofs(),
+            n_coef,
+            harmonics,
+            aft,
+            dtau,
+        }
+    }
+
+    /// Number of coefficient unknowns N = n_coef·n.
+    pub fn len(&self) -> usize {
+        self.n_coef * self.n
+    }
+
+    /// Whether the problem has no unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Row index in z of harmonic `r` (0 = constant), cosine or sine part.
+    pub fn coef_index(r: usize, sine: bool) -> usize {
+        if r == 0 {
+            0
+        } else if sine {
+            2 * r
+        } else {
+            2 * r - 1
+        }
+    }
+
+    /// The row of harmonic eⱼ (the first harmonic of fundamental j).
+    pub fn fundamental_row(&self, j: usize) -> usize {
+        self.harmonics
+            .iter()
+            .position(|k| k.iter().enumerate().all(|(i, &x)| x == i32::from(i == j)))
+            .expect("eⱼ is in every harmonic set with Nh ≥ 1")
+    }
+
+    /// k·ω of each harmonic row.
+    fn frequencies(&self, omega: &[f64]) -> Vec<f64> {
+        self.harmonics
+            .iter()
+            .map(|k| k.iter().zip(omega).map(|(&a, &w)| a as f64 * w).sum())
+            .collect()
+    }
+
+    /// Velocity coefficients of one scalar: Σⱼ ωⱼ ∂/∂τⱼ.
+    fn velocity(&self, c: &[f64], omega: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for j in 0..self.p {
+            let m = &self.dtau[j];
+            for r in 0..self.n_coef {
+                let row = &m[r * self.n_coef..(r + 1) * self.n_coef];
+                out[r] += omega[j] * row.iter().zip(c).map(|(a, b)| a * b).sum::<f64>();
+            }
+        }
+    }
+
+    /// The derivative operator Σⱼ ωⱼ ∂/∂τⱼ as a row-major matrix.
+    fn velocity_matrix(&self, omega: &[f64]) -> Vec<f64> {
+        let mut m = vec![0.0; self.n_coef * self.n_coef];
+        for j in 0..self.p {
+            for (x, d) in m.iter_mut().zip(&self.dtau[j]) {
+                *x += omega[j] * d;
+            }
+        }
+        m
+    }
+
+    /// R(z, ω) and, with `jacobian`, ∂R/∂z and ∂R/∂ω.
+    pub fn evaluate(&mut self, z: &[f64], omega: &[f64], jacobian: bool) -> Evaluation {
+        let (n, nc) = (self.n, self.n_coef);
+        let big = self.len();
+        let sys = self.sys;
+        let w = self.frequencies(omega);
+        let mut r = vec![0.0; big];
+        // Linear part Λ z (eq. 19) and −F̂_out (static load: constant block only).
+        let mut lin_norm = 0.0f64;
+        for row in 0..nc {
+            let h = row.div_ceil(2);
+            let wk = w[h];
+            let pair = if row == 0 {
+                None
+            } else if row % 2 == 1 {
+                Some(row + 1)
+            } else {
+                Some(row - 1)
+            };
+            let sign = if row % 2 == 1 { 1.0 } else { -1.0 };
+            for i in 0..n {
+                let (mut kz, mut mz, mut dz) = (0.0, 0.0, 0.0);
+                for j in 0..n {
+                    kz += sys.k[(i, j)] * z[row * n + j];
+                    mz += wk * wk * sys.m[(i, j)] * z[row * n + j];
+                    if let Some(pr) = pair {
+                        dz += sign * wk * sys.d[(i, j)] * z[pr * n + j];
+                    }
+                }
+                // The scale measures the terms, not their (vanishing) sum.
+                lin_norm += kz * kz + mz * mz + dz * dz;
+                r[row * n + i] = kz - mz + dz - if row == 0 { sys.f_out[i] } else { 0.0 };
+            }
+        }
+        let mut drdz = jacobian.then(|| {
+            let mut jz = Mat::<f64>::zeros(big, big);
+            for row in 0..nc {
+                let h = row.div_ceil(2);
+                let wk = w[h];
+                let pair = if row == 0 {
+                    None
+                } else if row % 2 == 1 {
+                    Some(row + 1)
+                } else {
+                    Some(row - 1)
+                };
+                let sign = if row % 2 == 1 { 1.0 } else { -1.0 };
+                for i in 0..n {
+                    for j in 0..n {
+                        jz[(row * n + i, row * n + j)] = sys.k[(i, j)] - wk * wk * sys.m[(i, j)];
+                        if let Some(pr) = pair {
+                            jz[(row * n + i, pr * n + j)] = sign * wk * sys.d[(i, j)];
+                        }
+                    }
+                }
+            }
+            jz
+        });
+        let mut drdw = jacobian.then(|| {
+            // ∂Λ/∂ωⱼ z: d(wk)/dωⱼ = kⱼ.
+            let mut jw = Mat::<f64>::zeros(big, self.p);
+            for row in 1..nc {
+                let h = row.div_ceil(2);
+                let wk = w[h];
+                let pr = if row % 2 == 1 { row + 1 } else { row - 1 };
+                let sign = if row % 2 == 1 { 1.0 } else { -1.0 };
+                for jf in 0..self.p {
+                    let kj = self.harmonics[h][jf] as f64;
+                    if kj == 0.0 {
+                        continue;
+                    }
+                    for i in 0..n {
+                        let mut acc = 0.0;
+                        for j in 0..n {
+                            acc += -2.0 * wk * kj * sys.m[(i, j)] * z[row * n + j]
+                                + sign * kj * sys.d[(i, j)] * z[pr * n + j];
+                        }
+                        jw[(row * n + i, jf)] = acc;
+                    }
+                }
+            }
+            jw
+        });
+        // Nonlinear forces through the AFT, element by element.
+        let ns = self.aft.n_samples();
+        let vmat = jacobian.then(|| self.velocity_matrix(omega));
+        let mut fnl_norm = 0.0f64;
+        let mut element_forces = Vec::new();
+        let mut element_io = Vec::new();
+        let elements: Vec<&dyn ForceElement> = sys.fnl.elements().iter().map(|e| e.as_ref()).collect();
+        for e in elements {
+            let d = e.dofs().to_vec();
+            let m = d.len();
+            let uses_v = e.uses_velocity();
+            // Local coefficients and samples.
+            let mut us = vec![vec![0.0; ns]; m];
+            let mut vs = vec![vec![0.0; ns]; m];
+            let mut cbuf = vec![0.0; nc];
+            let mut vbuf = vec![0.0; nc];
+            let mut local_coef = vec![vec![0.0; nc]; m];
+            for (l, &g) in d.iter().enumerate() {
+                for c in 0..nc {
+                    cbuf[c] = z[c * n + g];
+                }
+                local_coef[l].copy_from_slice(&cbuf);
+                self.aft.to_samples(&cbuf, &mut us[l]);
+                if uses_v {
+                    self.velocity(&cbuf, omega, &mut vbuf);
+                    self.aft.to_samples(&vbuf, &mut vs[l]);
+                }
+            }
+            // Sample the law.
+            let mut fs = vec![vec![0.0; ns]; m];
+            let mut ku = vec![vec![vec![0.0; ns]; m]; m];
+            let mut kv = vec![vec![vec![0.0; ns]; m]; m];
+            let (mut ul, mut vl, mut fl) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+            let (mut dfdu, mut dfdv) = (vec![0.0; m * m], vec![0.0; m * m]);
+            for s in 0..ns {
+                for l in 0..m {
+                    ul[l] = us[l][s];
+                    vl[l] = vs[l][s];
+                }
+                e.tangent(&ul, &vl, &mut fl, &mut dfdu, &mut dfdv);
+                for a in 0..m {
+                    fs[a][s] = fl[a];
+                    for b in 0..m {
+                        ku[a][b][s] = dfdu[a * m + b];
+                        kv[a][b][s] = dfdv[a * m + b];
+                    }
+                }
+            }
+            // Scalar structure: a contact's gap, or a one-dof element's own dof.
+            let (sa, sb, sgap) = match e.scalar_gap() {
+                Some(g) => (g.a, g.b, g.gap),
+                None => {
+                    let unit: Vec<f64> = (0..m).map(|l| if l == 0 { 1.0 } else { 0.0 }).collect();
+                    (unit.clone(), unit, 0.0)
+                }
+            };
+            let lstar = (0..m).find(|&l| sb[l] != 0.0).unwrap_or(0);
+            let mut io = ScalarIo {
+                dofs: d.clone(),
+                a: sa,
+                b: sb.clone(),
+                gap: sgap,
+                f: Vec::new(),
+                dfdz: Vec::new(),
+                dfdw: Vec::new(),
+            };
+            if jacobian {
+                io.dfdz = vec![0.0; nc * m * nc];
+                io.dfdw = vec![0.0; nc * self.p];
+            }
+            let mut fcoef = vec![vec![0.0; nc]; m];
+            for a in 0..m {
+                self.aft.to_coefficients(&fs[a], &mut fcoef[a]);
+                for c in 0..nc {
+                    r[c * n + d[a]] += fcoef[a][c];
+                    fnl_norm += fcoef[a][c] * fcoef[a][c];
+                }
+            }
+            if let (Some(jz), Some(jw), Some(vm)) = (drdz.as_mut(), drdw.as_mut(), vmat.as_ref()) {
+                let mut g = vec![0.0; nc * nc];
+                let mut gv = vec![0.0; nc * nc];
+                for a in 0..m {
+                    for b in 0..m {
+                        let any_u = ku[a][b].iter().any(|&x| x != 0.0);
+                        let any_v = uses_v && kv[a][b].iter().any(|&x| x != 0.0);
+                        if any_u {
+                            self.aft.galerkin(&ku[a][b], &mut g);
+                            for rr in 0..nc {
+                                for cc in 0..nc {
+                                    jz[(rr * n + d[a], cc * n + d[b])] += g[rr * nc + cc];
+                                    if a == lstar {
+                                        io.dfdz[rr * m * nc + b * nc + cc] += g[rr * nc + cc] / sb[a];
+                                    }
+                                }
+                            }
+                        }
+                        if any_v {
+                            // ∂F̂/∂v̂ · ∂v̂/∂ẑ with v̂ = V(ω) ẑ; ∂F̂/∂ωⱼ = G_v T_j ẑ.
+                            self.aft.galerkin(&kv[a][b], &mut gv);
+                            for rr in 0..nc {
+                                for cc in 0..nc {
+                                    let mut acc = 0.0;
+                                    for q in 0..nc {
+                                        acc += gv[rr * nc + q] * vm[q * nc + cc];
+                                    }
+                                    jz[(rr * n + d[a], cc * n + d[b])] += acc;
+                                    if a == lstar {
+                                        io.dfdz[rr * m * nc + b * nc + cc] += acc / sb[a];
+                                    }
+                                }
+                            }
+                            for jf in 0..self.p {
+                                let t = &self.dtau[jf];
+                                for rr in 0..nc {
+                                    let mut acc = 0.0;
+                                    for q in 0..nc {
+                                        let tz: f64 =
+                                            (0..nc).map(|cc| t[q * nc + cc] * local_coef[b][cc]).sum();
+                                        acc += gv[rr * nc + q] * tz;
+                                    }
+                                    jw[(rr * n + d[a], jf)] += acc;
+                                    if a == lstar {
+                                        io.dfdw[rr * self.p + jf] += acc / sb[a];
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            io.f = fcoef[lstar].iter().map(|x| x / sb[lstar]).collect();
+            element_io.push(io);
+            element_forces.push(fcoef);
+        }
+        let load: f64 = sys.f_out.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let scale = load
+            .max(lin_norm.sqrt())
+            .max(fnl_norm.sqrt())
+            .max(f64::MIN_POSITIVE);
+        Evaluation {
+            r,
+            drdz,
+            drdw,
+            element_forces,
+            element_io,
+            scale,
+        }
+    }
+}

@@ -1,0 +1,267 @@
+//! GCHBM: Jacobians against finite differences, and the SPEC §6 oscillators.
+
+use squeal::harmonic_balance::constraint::describing_constraint;
+use squeal::harmonic_balance::initialization::unstable_modes;
+use squeal::harmonic_balance::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem, StartMode};
+use squeal::model::examples;
+use squeal::statics::{solve_static, StaticOptions};
+use squeal::test_problems::{
+    circle_oscillator, van_der_pol, TWO_VDP_OMEGA, VAN_DER_POL_EPS1_MAX_X, VAN_DER_POL_EPS1_PERIOD,
+};
+use squeal::time_integration::SecondOrderSystem;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+}
+
+/// Max relative difference between the analytic Jacobian of R and central
+/// differences, over all columns.
+fn jacobian_error(prob: &mut HbProblem, z: &[f64], omega: &[f64]) -> f64 {
+    let ev = prob.evaluate(z, omega, true);
+    let (jz, jw) = (ev.drdz.unwrap(), ev.drdw.unwrap());
+    let nz = z.len();
+    let scale = (0..nz)
+        .flat_map(|r| (0..nz).map(move |c| (r, c)))
+        .map(|(r, c)| jz[(r, c)].abs())
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for c in 0..nz + omega.len() {
+        let (mut zp, mut zm, mut wp, mut wm) = (z.to_vec(), z.to_vec(), omega.to_vec(), omega.to_vec());
+        let h = if c < nz {
+            1e-7 * (1.0 + z[c].abs())
+        } else {
+            1e-7 * omega[c - nz]
+        };
+        if c < nz {
+            zp[c] += h;
+            zm[c] -= h;
+        } else {
+            wp[c - nz] += h;
+            wm[c - nz] -= h;
+        }
+        let (rp, rm) = (prob.evaluate(&zp, &wp, false).r, prob.evaluate(&zm, &wm, false).r);
+        for r in 0..nz {
+            let fd = (rp[r] - rm[r]) / (2.0 * h);
+            let an = if c < nz { jz[(r, c)] } else { jw[(r, c - nz)] };
+            let colscale = if c < nz {
+                scale
+            } else {
+                scale * z.iter().fold(0.0f64, |m, v| m.max(v.abs())) / omega[c - nz]
+            };
+            worst = worst.max((fd - an).abs() / colscale.max(1e-300));
+        }
+    }
+    worst
+}
+
+fn contact_problem_start(
+    sys: &SecondOrderSystem,
+    u0: &[f64],
+    prob: &HbProblem,
+    eta: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<StartMode>) {
+    let modes = unstable_modes(sys, u0).unwrap();
+    let st = initial_guess(prob, u0, &modes[..prob.p], &vec![eta; prob.p]);
+    (st.z, st.omega, modes)
+}
+
+#[test]
+fn residual_jacobian_matches_finite_differences_on_the_contact_model() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut prob = HbProblem::new(&sys, 2, 3, 16);
+    // A large amplitude so that contacts open over part of the torus.
+    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 1e-3);
+    let mut rng = Rng(7);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += 1e-4 * zmax * rng.next();
+    }
+    let err = jacobian_error(&mut prob, &z, &omega);
+    assert!(err < 1e-5, "relative Jacobian error {err:e}");
+}
+
+#[test]
+fn residual_jacobian_matches_finite_differences_for_velocity_laws() {
+    let sys = van_der_pol(0.7, &[1.0, 1.3]);
+    let mut prob = HbProblem::new(&sys, 2, 3, 16);
+    let mut rng = Rng(11);
+    let z: Vec<f64> = (0..prob.len()).map(|_| rng.next()).collect();
+    let err = jacobian_error(&mut prob, &z, &[1.05, 1.31]);
+    assert!(err < 1e-6, "relative Jacobian error {err:e}");
+}
+
+#[test]
+fn constraint_gradient_matches_finite_differences() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut prob = HbProblem::new(&sys, 2, 3, 16);
+    let (mut z, omega, modes) = contact_problem_start(&sys, &st.u, &prob, 3e-4);
+    let mut rng = Rng(3);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += 1e-5 * zmax * rng.next();
+    }
+    for (j, mode) in modes.iter().enumerate().take(2) {
+        let ev = prob.evaluate(&z, &omega, true);
+        let c = describing_constraint(&prob, &ev, &z, &omega, j, &mode.shape).unwrap();
+        let gmax = c.grad_z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut worst: f64 = 0.0;
+        for k in 0..z.len() + 2 {
+            let (mut zp, mut zm, mut wp, mut wm) = (z.clone(), z.clone(), omega.clone(), omega.clone());
+            let h = if k < z.len() {
+                1e-7 * zmax
+            } else {
+                1e-7 * omega[k - z.len()]
+            };
+            if k < z.len() {
+                zp[k] += h;
+                zm[k] -= h;
+            } else {
+                wp[k - z.len()] += h;
+                wm[k - z.len()] -= h;
+            }
+            let ep = prob.evaluate(&zp, &wp, false);
+            let em = prob.evaluate(&zm, &wm, false);
+            let fp = describing_constraint(&prob, &ep, &zp, &wp, j, &modes[j].shape)
+                .unwrap()
+                .phi
+                .re;
+            let fm = describing_constraint(&prob, &em, &zm, &wm, j, &modes[j].shape)
+                .unwrap()
+                .phi
+                .re;
+            let fd = (fp - fm) / (2.0 * h);
+            let an = if k < z.len() {
+                c.grad_z[k]
+            } else {
+                c.grad_w[k - z.len()]
+            };
+            let sc = if k < z.len() {
+                gmax
+            } else {
+                gmax * zmax / omega[k - z.len()]
+            };
+            worst = worst.max((fd - an).abs() / sc);
+        }
+        assert!(worst < 1e-4, "mode {j}: relative gradient error {worst:e}");
+    }
+}
+
+fn solve_oscillator(
+    sys: &SecondOrderSystem,
+    p: usize,
+    nh: usize,
+    n_tau: usize,
+) -> squeal::harmonic_balance::Solution {
+    let u0 = vec![0.0; sys.dofs()];
+    let modes = unstable_modes(sys, &u0).unwrap();
+    let mut modes = modes[..p].to_vec();
+    modes.sort_by(|a, b| a.s.im.total_cmp(&b.s.im));
+    let mut prob = HbProblem::new(sys, p, nh, n_tau);
+    let etas: Vec<f64> = (0..p)
+        .map(|j| estimate_eta(&mut prob, &u0, &modes, j, 1.0).expect("eta"))
+        .collect();
+    let start = initial_guess(&prob, &u0, &modes, &etas);
+    solve(&mut prob, &start, &GchbmOptions::default())
+}
+
+/// First-harmonic amplitude of dof d for fundamental j.
+fn amplitude(sol: &squeal::harmonic_balance::Solution, n: usize, row: usize, d: usize) -> f64 {
+    sol.z[(2 * row - 1) * n + d].hypot(sol.z[(2 * row) * n + d])
+}
+
+#[test]
+fn van_der_pol_one_harmonic_is_amplitude_two_frequency_one() {
+    for eps in [0.1, 1.0, 1.9] {
+        let sys = van_der_pol(eps, &[1.0]);
+        let sol = solve_oscillator(&sys, 1, 1, 8);
+        assert!(sol.converged, "ε = {eps}: {}", sol.diagnosis);
+        assert!((sol.omega[0] - 1.0).abs() < 1e-9, "ω = {}", sol.omega[0]);
+        assert!(
+            (amplitude(&sol, 1, 1, 0) - 2.0).abs() < 1e-8,
+            "A = {}",
+            amplitude(&sol, 1, 1, 0)
+        );
+    }
+}
+
+#[test]
+fn van_der_pol_eps1_period_and_amplitude_with_many_harmonics() {
+    let sys = van_der_pol(1.0, &[1.0]);
+    let sol = solve_oscillator(&sys, 1, 25, 128);
+    assert!(sol.converged, "{}", sol.diagnosis);
+    let period = 2.0 * std::f64::consts::PI / sol.omega[0];
+    assert!(
+        (period - VAN_DER_POL_EPS1_PERIOD).abs() < 1e-7 * VAN_DER_POL_EPS1_PERIOD,
+        "T = {period}"
+    );
+    // max x over a fine grid of one period.
+    let k = squeal::harmonic_balance::harmonic_set(1, 25);
+    let (c, s): (Vec<f64>, Vec<f64>) = (0..k.len())
+        .map(|r| {
+            if r == 0 {
+                (sol.z[0], 0.0)
+            } else {
+                (sol.z[2 * r - 1], sol.z[2 * r])
+            }
+        })
+        .unzip();
+    let t: Vec<f64> = (0..20000).map(|i| period * i as f64 / 20000.0).collect();
+    let x = squeal::signal::synthesize(&k, &c, &s, &sol.omega, &t);
+    let xmax = x.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v));
+    assert!(
+        (xmax - VAN_DER_POL_EPS1_MAX_X).abs() < 1e-6 * VAN_DER_POL_EPS1_MAX_X,
+        "max x = {xmax}"
+    );
+}
+
+#[test]
+fn circle_oscillator_is_exactly_cosine_for_any_nh() {
+    let omega = 1.7;
+    let sys = circle_oscillator(0.4, omega);
+    for nh in [1, 3, 6] {
+        let sol = solve_oscillator(&sys, 1, nh, 32);
+        assert!(sol.converged, "Nh = {nh}: {}", sol.diagnosis);
+        assert!(
+            (sol.omega[0] - omega).abs() < 1e-10 * omega,
+            "Nh = {nh}: ω = {}",
+            sol.omega[0]
+        );
+        assert!((amplitude(&sol, 1, 1, 0) - 1.0).abs() < 1e-10);
+        let others: f64 = sol
+            .z
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != 1 && *i != 2)
+            .map(|(_, v)| v.abs())
+            .fold(0.0, f64::max);
+        assert!(others < 1e-10, "Nh = {nh}: higher harmonics {others:e}");
+    }
+}
+
+#[test]
+fn two_van_der_pol_oscillators_form_a_torus() {
+    let sys = van_der_pol(0.1, &[1.0, 2f64.sqrt()]);
+    let sol = solve_oscillator(&sys, 2, 5, 32);
+    assert!(sol.converged, "{}", sol.diagnosis);
+    for j in 0..2 {
+        assert!(
+            (sol.omega[j] - TWO_VDP_OMEGA[j]).abs() < 1e-8,
+            "Ω_{j} = {} vs {}",
+            sol.omega[j],
+            TWO_VDP_OMEGA[j]
+        );
+    }
+}
