@@ -256,12 +256,7 @@ fn two_van_der_pol_oscillators_form_a_torus() {
     let sys = van_der_pol(0.1, &[1.0, 2f64.sqrt()]);
     let sol = solve_oscillator(&sys, 2, 5, 32);
     assert!(sol.converged, "{}", sol.diagnosis);
-    for j in 0..2 {
-        assert!(
-            (sol.omega[j] - TWO_VDP_OMEGA[j]).abs() < 1e-8,
-            "Ω_{j} = {} vs {}",
-            sol.omega[j],
-            TWO_VDP_OMEGA[j]
-        );
+    for (j, want) in TWO_VDP_OMEGA.iter().enumerate() {
+        assert!((sol.omega[j] - want).abs() < 1e-8, "Ω_{j} = {} vs {want}", sol.omega[j]);
     }
-}
+}}
