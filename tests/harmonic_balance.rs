@@ -257,6 +257,10 @@ fn two_van_der_pol_oscillators_form_a_torus() {
     let sol = solve_oscillator(&sys, 2, 5, 32);
     assert!(sol.converged, "{}", sol.diagnosis);
     for (j, want) in TWO_VDP_OMEGA.iter().enumerate() {
-        assert!((sol.omega[j] - want).abs() < 1e-8, "Ω_{j} = {} vs {want}", sol.omega[j]);
+        assert!(
+            (sol.omega[j] - want).abs() < 1e-8,
+            "Ω_{j} = {} vs {want}",
+            sol.omega[j]
+        );
     }
-}}
+}
