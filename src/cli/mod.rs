@@ -8,6 +8,7 @@ mod compare_cmd;
 mod integrate_cmd;
 mod model_cmd;
 mod output;
+mod solve_cmd;
 mod source;
 mod stability_cmd;
 
@@ -76,6 +77,9 @@ enum Command {
     /// Time integration of the full model from the perturbed static state to the
     /// stationary vibration: spectra, lines, RMS and peak per dof, limit cycles.
     Integrate(integrate_cmd::IntegrateArgs),
+    /// One GCHBM steady state at μ: periodic (p = 1) or quasi-periodic (p ≥ 2)
+    /// with the p frequencies as unknowns (paper §4).
+    Solve(solve_cmd::SolveArgs),
     /// Compare a GCHBM solution with a time integration: per-dof errors on peak and
     /// RMS displacement and velocity, frequencies, line amplitudes, CPU-time ratio.
     Compare(compare_cmd::CompareArgs),
@@ -93,6 +97,7 @@ pub fn main() -> ExitCode {
         Command::Model(c) => model_cmd::run(c),
         Command::Stability(a) => stability_cmd::run(a),
         Command::Integrate(a) => integrate_cmd::run(a),
+        Command::Solve(a) => solve_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
     };
     match result {

@@ -264,3 +264,58 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
         format!("no convergence in {} iterations", opt.max_iterations),
     )
 }
+
+/// The plain harmonic balance at a GCHBM solution: Newton on R = 0 with the
+/// phase conditions only (no J₂), started from `sol`. Returns the polished z, ω
+/// and the relative distance ‖x_polished − x‖ / ‖x‖, or `None` if Newton fails.
+pub fn polish(
+    prob: &mut HbProblem,
+    sol: &Solution,
+    phase_dofs: &[usize],
+) -> Option<(Vec<f64>, Vec<f64>, f64)> {
+    let nz = prob.len();
+    let (n, p) = (prob.n, prob.p);
+    let mut x: Vec<f64> = sol.z.iter().chain(&sol.omega).copied().collect();
+    let x0 = x.clone();
+    for _ in 0..30 {
+        let (z, w) = x.split_at(nz);
+        let ev = prob.evaluate(z, w, true);
+        let rel = norm(&ev.r) / ev.scale;
+        let (dz, dw) = (ev.drdz?, ev.drdw?);
+        // Square system: R (N rows) and the p phase rows.
+        let mut a = Mat::<f64>::zeros(nz + p, nz + p);
+        let mut rhs = Col::<f64>::zeros(nz + p);
+        for r in 0..nz {
+            for c in 0..nz {
+                a[(r, c)] = dz[(r, c)];
+            }
+            for c in 0..p {
+                a[(r, nz + c)] = dw[(r, c)];
+            }
+            rhs[r] = -ev.r[r];
+        }
+        for j in 0..p {
+            let idx = 2 * prob.fundamental_row(j) * n + phase_dofs[j];
+            a[(nz + j, idx)] = 1.0;
+            rhs[nz + j] = -z[idx];
+        }
+        if rel < 1e-12 {
+            let d = x
+                .iter()
+                .zip(&x0)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt()
+                / norm(&x0);
+            return Some((x[..nz].to_vec(), x[nz..].to_vec(), d));
+        }
+        let step = a.partial_piv_lu().solve(&rhs);
+        if step.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        for (xi, s) in x.iter_mut().zip(step.iter()) {
+            *xi += s;
+        }
+    }
+    None
+}

@@ -15,7 +15,7 @@ pub mod initialization;
 pub mod residual;
 
 pub use coefficients::Coefficients;
-pub use gchbm::{solve, GchbmOptions, Iteration, Solution, Start};
+pub use gchbm::{polish, solve, GchbmOptions, Iteration, Solution, Start};
 pub use harmonic_set::{harmonic_count, harmonic_set};
 pub use initialization::{estimate_eta, initial_guess, StartMode};
 pub use residual::HbProblem;

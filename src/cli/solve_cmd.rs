@@ -1,0 +1,292 @@
+//! `squeal solve`: one GCHBM steady state.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use serde::Serialize;
+use squeal::harmonic_balance::initialization::unstable_modes;
+use squeal::harmonic_balance::{
+    estimate_eta, initial_guess, polish, solve, Coefficients, GchbmOptions, HbProblem, Iteration,
+};
+use squeal::statics::{solve_static, StaticOptions};
+use squeal::time_integration::SecondOrderSystem;
+
+use super::output::write_json;
+use super::source::ModelSource;
+use super::{CmdResult, Failure};
+
+#[derive(Args)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    source: ModelSource,
+    /// Friction coefficient (default: the model's).
+    #[arg(long)]
+    mu: Option<f64>,
+    /// Harmonic order Nh (eq. 14).
+    #[arg(long, default_value_t = 3)]
+    nh: usize,
+    /// Number p of fundamental frequencies (unstable modes), or `auto` (all
+    /// unstable modes at μ, at most 3).
+    #[arg(long, default_value = "auto")]
+    modes: String,
+    /// Choose the unstable modes nearest to these frequencies [Hz] instead of the
+    /// most unstable ones (comma separated; sets p).
+    #[arg(long, value_delimiter = ',', value_name = "HZ")]
+    select: Vec<f64>,
+    /// Samples per torus axis of the AFT (default: the power of two ≥ 4·Nh, at least 16).
+    #[arg(long)]
+    n_tau: Option<usize>,
+    /// Initial amplitude factors η of eq. (38), one per mode, comma separated
+    /// (default: the describing-function estimate).
+    #[arg(long, value_delimiter = ',')]
+    eta: Vec<f64>,
+    /// Convergence tolerances on J₁ (relative residual) and J₂ (max |Re φ|/ω).
+    #[arg(long, default_value_t = 1e-9)]
+    eps1: f64,
+    #[arg(long, default_value_t = 1e-9)]
+    eps2: f64,
+    #[arg(long, default_value_t = 200)]
+    max_iterations: usize,
+    /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Serialize)]
+struct Polish {
+    converged: bool,
+    /// ‖x_polished − x_GCHBM‖ / ‖x_GCHBM‖.
+    distance: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct Output<'a> {
+    squeal_version: &'static str,
+    command: &'static str,
+    model: String,
+    converged: bool,
+    diagnosis: &'a str,
+    mu: f64,
+    nh: usize,
+    p: usize,
+    n_tau: usize,
+    linearization: &'static str,
+    frequencies_hz: Vec<f64>,
+    iterations: usize,
+    j1: f64,
+    j2: f64,
+    real_parts: &'a [f64],
+    eta: &'a [f64],
+    history: &'a [Iteration],
+    polish: Polish,
+    wall_time_s: f64,
+    coefficients: Coefficients,
+}
+
+pub fn run(a: SolveArgs) -> CmdResult {
+    let bad = |m: String| Failure::bad_input(anyhow::anyhow!(m));
+    if a.nh == 0 {
+        return Err(bad("--nh 0: the harmonic order must be at least 1".into()));
+    }
+    if a.nh > 64 {
+        return Err(bad(format!("--nh {}: at most 64", a.nh)));
+    }
+    let model = a.source.load()?;
+    let mu = a.mu.unwrap_or(model.mu);
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(bad(format!("--mu {mu}: the friction coefficient must be ≥ 0")));
+    }
+    let clock = Instant::now();
+    let st = solve_static(&model, mu, &StaticOptions::default())
+        .map_err(|e| Failure::not_converged(anyhow::anyhow!("at μ = {mu}: {e}")))?;
+    let sys =
+        SecondOrderSystem::from_model(&model, mu).ok_or_else(|| bad("the mass matrix is singular".into()))?;
+    let unstable = unstable_modes(&sys, &st.u).map_err(|e| Failure::not_converged(anyhow::anyhow!(e)))?;
+    let p = if !a.select.is_empty() {
+        a.select.len()
+    } else {
+        match a.modes.as_str() {
+            "auto" => unstable.len().min(3),
+            s => s
+                .parse::<usize>()
+                .map_err(|_| bad(format!("--modes {s}: give a number of modes or `auto`")))?,
+        }
+    };
+    if unstable.is_empty() {
+        return Err(bad(format!("no unstable mode at μ = {mu}: the sliding equilibrium is stable, there is no squeal to compute (see `squeal stability`)")));
+    }
+    if p == 0 || p > unstable.len() {
+        return Err(bad(format!(
+            "--modes {p}: there are {} unstable mode(s) at μ = {mu}; give 1 … {}",
+            unstable.len(),
+            unstable.len()
+        )));
+    }
+    if p > 3 {
+        return Err(bad(format!("--modes {p}: at most 3 fundamental frequencies")));
+    }
+    let mut modes = if a.select.is_empty() {
+        unstable[..p].to_vec()
+    } else {
+        let mut chosen = Vec::new();
+        for &f in &a.select {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let m = unstable
+                .iter()
+                .filter(|m| {
+                    !chosen
+                        .iter()
+                        .any(|c: &squeal::harmonic_balance::StartMode| c.s == m.s)
+                })
+                .min_by(|x, y| (x.s.im - w).abs().total_cmp(&(y.s.im - w).abs()))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "--select: more frequencies than unstable modes ({})",
+                        unstable.len()
+                    ))
+                })?;
+            chosen.push(m.clone());
+        }
+        chosen
+    };
+    modes.sort_by(|x, y| x.s.im.total_cmp(&y.s.im));
+    let n_tau = a.n_tau.unwrap_or_else(|| (4 * a.nh).next_power_of_two().max(16));
+    if n_tau < 2 * a.nh + 1 {
+        return Err(bad(format!(
+            "--n-tau {n_tau}: must be at least 2·Nh + 1 = {}",
+            2 * a.nh + 1
+        )));
+    }
+    if n_tau.pow(p as u32) > 1 << 22 {
+        return Err(bad(format!("--n-tau {n_tau}: {n_tau}^{p} samples is too many")));
+    }
+    let mut prob = HbProblem::new(&sys, p, a.nh, n_tau);
+    let length = st
+        .contacts
+        .iter()
+        .map(|c| c.penetration.abs())
+        .fold(0.0, f64::max);
+    let length = if length > 0.0 { length } else { 1e-3 };
+    let etas: Vec<f64> = if a.eta.is_empty() {
+        (0..p)
+            .map(|j| estimate_eta(&mut prob, &st.u, &modes, j, length).unwrap_or(0.5 * length))
+            .collect()
+    } else if a.eta.len() == p && a.eta.iter().all(|e| e.is_finite() && *e > 0.0) {
+        a.eta.clone()
+    } else {
+        return Err(bad(format!("--eta: give {p} positive values")));
+    };
+    let start = initial_guess(&prob, &st.u, &modes, &etas);
+    if !a.quiet {
+        println!(
+            "GCHBM at μ = {mu}: p = {p} ({} Hz), Nh = {}, N_c = {}, Nτ = {n_tau}, {} unknowns, η = {:?}",
+            modes
+                .iter()
+                .map(|m| format!("{:.3}", m.s.im / (2.0 * std::f64::consts::PI)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            a.nh,
+            prob.harmonics.len() - 1,
+            prob.len() + p,
+            etas
+        );
+    }
+    let opt = GchbmOptions {
+        eps1: a.eps1,
+        eps2: a.eps2,
+        max_iterations: a.max_iterations,
+    };
+    let sol = solve(&mut prob, &start, &opt);
+    let pol = if sol.converged {
+        polish(&mut prob, &sol, &start.phase_dofs)
+    } else {
+        None
+    };
+    let wall = clock.elapsed().as_secs_f64();
+    let n = model.dofs();
+    let coefficients = Coefficients {
+        k: prob.harmonics.clone(),
+        cos: (0..prob.harmonics.len())
+            .map(|r| {
+                (0..n)
+                    .map(|d| sol.z[HbProblem::coef_index(r, false) * n + d])
+                    .collect()
+            })
+            .collect(),
+        sin: (0..prob.harmonics.len())
+            .map(|r| {
+                (0..n)
+                    .map(|d| if r == 0 { 0.0 } else { sol.z[2 * r * n + d] })
+                    .collect()
+            })
+            .collect(),
+    };
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let out = Output {
+        squeal_version: env!("CARGO_PKG_VERSION"),
+        command: "solve",
+        model: a.source.describe(),
+        converged: sol.converged,
+        diagnosis: &sol.diagnosis,
+        mu,
+        nh: a.nh,
+        p,
+        n_tau,
+        linearization: "describing",
+        frequencies_hz: sol.omega.iter().map(|w| w / two_pi).collect(),
+        iterations: sol.iterations,
+        j1: sol.j1,
+        j2: sol.j2,
+        real_parts: &sol.real_parts,
+        eta: &etas,
+        history: &sol.history,
+        polish: Polish {
+            converged: pol.is_some(),
+            distance: pol.as_ref().map(|p| p.2),
+        },
+        wall_time_s: wall,
+        coefficients,
+    };
+    if !a.quiet {
+        println!(
+            "  {} after {} iterations: J1 = {:.2e}, J2 = {:.2e}, f = {} Hz, {:.3} s",
+            if sol.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            },
+            sol.iterations,
+            sol.j1,
+            sol.j2,
+            out.frequencies_hz
+                .iter()
+                .map(|f| format!("{f:.5}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            wall
+        );
+        if let Some((_, _, d)) = &pol {
+            println!("  plain harmonic balance from there: relative distance {d:.2e}");
+        }
+    }
+    let json = a
+        .json
+        .clone()
+        .or_else(|| a.out.as_ref().map(|d| d.join("solve.json")));
+    if let Some(p) = &json {
+        write_json(p, &out)?;
+    }
+    if !sol.converged {
+        return Err(Failure::not_converged(anyhow::anyhow!(
+            "GCHBM did not converge: {} (history in the JSON)",
+            sol.diagnosis
+        )));
+    }
+    Ok(())
+}
