@@ -32,7 +32,7 @@ pub struct IntegrateArgs {
     /// Friction coefficient (default: the model's).
     #[arg(long)]
     mu: Option<f64>,
-    /// Cap on simulated time [s] (default: 500 periods of the lowest unstable mode).
+    /// Cap on simulated time [s] (default: 1000 periods of the lowest unstable mode).
     #[arg(long, value_name = "T")]
     t_end: Option<f64>,
     #[arg(long, value_enum, default_value = "rk")]
@@ -60,9 +60,12 @@ pub struct IntegrateArgs {
     /// Sampling rate of the recorded signals [Hz] (default: 40× the highest unstable frequency).
     #[arg(long)]
     fs: Option<f64>,
-    /// Envelope window [s] (default: 25 periods of the lowest unstable mode).
+    /// Envelope window [s] (default: 50 periods of the lowest unstable mode).
     #[arg(long)]
     window: Option<f64>,
+    /// Stationary when the last 4 window RMS values lie within this relative spread.
+    #[arg(long, default_value_t = 0.005)]
+    stationary_tol: f64,
     /// Dofs written to the CSV and figures, comma separated (default: the first contact's).
     #[arg(long, value_delimiter = ',')]
     dofs: Vec<usize>,
@@ -162,7 +165,7 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
             MethodArg::Rk => Method::RungeKutta,
             MethodArg::Implicit => Method::Implicit,
         },
-        t_end: a.t_end.unwrap_or(500.0 / f_lo),
+        t_end: a.t_end.unwrap_or(1000.0 / f_lo),
         fixed_end: a.fixed_end,
         rtol: a.rtol,
         atol: a.atol.unwrap_or(1e-3 * a.rtol * amp),
@@ -170,9 +173,9 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
         dt: a.dt.unwrap_or(1.0 / (200.0 * f_hi)),
         rho_inf: a.rho_inf,
         fs: a.fs.unwrap_or(40.0 * f_hi),
-        window: a.window.unwrap_or(25.0 / f_lo),
+        window: a.window.unwrap_or(50.0 / f_lo),
         stationary_windows: 4,
-        stationary_tol: 0.01,
+        stationary_tol: a.stationary_tol,
         monitor: model.nonlinear_dof_list(),
     };
     let sys = SecondOrderSystem::from_model(&model, mu)

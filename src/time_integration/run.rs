@@ -146,37 +146,48 @@ impl Record {
     }
 }
 
-/// Envelope monitor: RMS of ‖deviation over monitored dofs‖ per window.
+/// Envelope monitor: RMS and peak of ‖deviation over monitored dofs‖ per
+/// window. Both must settle: the RMS of a long window averages out a slow beat
+/// (a decaying transient of a stable mode), its peak does not.
 struct Monitor {
     dofs: Vec<usize>,
     per_window: usize,
     acc: f64,
+    max: f64,
     count: usize,
     windows: Vec<f64>,
+    peaks: Vec<f64>,
 }
 
 impl Monitor {
     fn push(&mut self, y: &[f64]) -> bool {
-        self.acc += self.dofs.iter().map(|&d| y[d] * y[d]).sum::<f64>();
+        let sq = self.dofs.iter().map(|&d| y[d] * y[d]).sum::<f64>();
+        self.acc += sq;
+        self.max = self.max.max(sq.sqrt());
         self.count += 1;
         if self.count == self.per_window {
             self.windows.push((self.acc / self.count as f64).sqrt());
+            self.peaks.push(self.max);
             self.acc = 0.0;
+            self.max = 0.0;
             self.count = 0;
             return true;
         }
         false
     }
     fn stationary(&self, k: usize, tol: f64) -> bool {
-        if self.windows.len() < k + 1 {
-            return false;
-        }
-        let last = &self.windows[self.windows.len() - k..];
-        let mean = last.iter().sum::<f64>() / k as f64;
-        let (lo, hi) = last
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        mean > 0.0 && (hi - lo) <= tol * mean || mean < 1e-300
+        let settled = |series: &[f64]| {
+            if series.len() < k + 1 {
+                return false;
+            }
+            let last = &series[series.len() - k..];
+            let mean = last.iter().sum::<f64>() / k as f64;
+            let (lo, hi) = last
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+            mean > 0.0 && (hi - lo) <= tol * mean || mean < 1e-300
+        };
+        settled(&self.windows) && settled(&self.peaks)
     }
 }
 
@@ -207,8 +218,10 @@ pub fn integrate(
         dofs: monitor_dofs,
         per_window,
         acc: 0.0,
+        max: 0.0,
         count: 0,
         windows: Vec::new(),
+        peaks: Vec::new(),
     };
     let mut y: Vec<f64> = u0
         .iter()
