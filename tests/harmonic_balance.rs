@@ -264,3 +264,70 @@ fn two_van_der_pol_oscillators_form_a_torus() {
         );
     }
 }
+
+#[test]
+fn condensed_jacobian_matches_finite_differences() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let part = squeal::harmonic_balance::Partition::new(7, &model.nonlinear_dof_list());
+    assert_eq!(part.linear, vec![6]);
+    let mut prob = HbProblem::condensed(&sys, 2, 3, 16, part);
+    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 1e-3);
+    let mut rng = Rng(5);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += 1e-4 * zmax * rng.next();
+    }
+    let err = jacobian_error(&mut prob, &z, &omega);
+    assert!(err < 1e-5, "relative Jacobian error {err:e}");
+}
+
+#[test]
+fn condensed_and_full_solutions_agree() {
+    let model = examples::two_mode();
+    let mu = 0.17;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let modes = unstable_modes(&sys, &st.u).unwrap();
+    // The 60 Hz pad mode, started on its large limit cycle.
+    let m60: Vec<StartMode> = modes
+        .iter()
+        .filter(|m| (m.s.im / 6.283 - 60.0).abs() < 2.0)
+        .cloned()
+        .collect();
+    assert_eq!(m60.len(), 1);
+    let mut full = HbProblem::new(&sys, 1, 6, 32);
+    let start_full = initial_guess(&full, &st.u, &m60, &[3e-3]);
+    let tight = GchbmOptions {
+        eps1: 1e-12,
+        eps2: 1e-12,
+        ..Default::default()
+    };
+    let sf = solve(&mut full, &start_full, &tight);
+    assert!(sf.converged, "{}", sf.diagnosis);
+    let part = squeal::harmonic_balance::Partition::new(7, &model.nonlinear_dof_list());
+    let mut cond = HbProblem::condensed(&sys, 1, 6, 32, part);
+    let start_cond = initial_guess(&cond, &st.u, &m60, &[3e-3]);
+    let sc = solve(&mut cond, &start_cond, &tight);
+    assert!(sc.converged, "{}", sc.diagnosis);
+    assert!(
+        (sf.omega[0] - sc.omega[0]).abs() < 1e-9 * sf.omega[0],
+        "{} vs {}",
+        sf.omega[0],
+        sc.omega[0]
+    );
+    let rec = cond.recover(&sc.z, &sc.omega);
+    let zn = sf.z.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let d =
+        sf.z.iter()
+            .zip(&rec)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+    assert!(d < 1e-8 * zn, "condensed vs full: {d:e} of {zn:e}");
+    // The hub (linear dof 6) moves: the recovery is not trivial.
+    let hub = (1..13).map(|c| rec[c * 7 + 6].abs()).fold(0.0, f64::max);
+    assert!(hub > 1e-9, "hub amplitude {hub:e}");
+}

@@ -3,11 +3,11 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use serde::Serialize;
 use squeal::harmonic_balance::initialization::unstable_modes;
 use squeal::harmonic_balance::{
-    estimate_eta, initial_guess, polish, solve, Coefficients, GchbmOptions, HbProblem, Iteration,
+    estimate_eta, initial_guess, polish, solve, Coefficients, GchbmOptions, HbProblem, Iteration, Partition,
 };
 use squeal::statics::{solve_static, StaticOptions};
 use squeal::time_integration::SecondOrderSystem;
@@ -15,6 +15,16 @@ use squeal::time_integration::SecondOrderSystem;
 use super::output::write_json;
 use super::source::ModelSource;
 use super::{CmdResult, Failure};
+
+/// Which unknowns the harmonic balance keeps.
+#[derive(Clone, Copy, Debug, ValueEnum, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Condense {
+    /// All dofs.
+    None,
+    /// The nonlinear dofs (eqs. 32–36); linear dofs recovered by eq. (36).
+    Nonlinear,
+}
 
 #[derive(Args)]
 pub struct SolveArgs {
@@ -34,6 +44,9 @@ pub struct SolveArgs {
     /// most unstable ones (comma separated; sets p).
     #[arg(long, value_delimiter = ',', value_name = "HZ")]
     select: Vec<f64>,
+    /// Condensation level.
+    #[arg(long, value_enum, default_value = "nonlinear")]
+    condense: Condense,
     /// Samples per torus axis of the AFT (default: the power of two ≥ 4·Nh, at least 16).
     #[arg(long)]
     n_tau: Option<usize>,
@@ -77,6 +90,8 @@ struct Output<'a> {
     p: usize,
     n_tau: usize,
     linearization: &'static str,
+    condense: Condense,
+    unknowns: usize,
     frequencies_hz: Vec<f64>,
     iterations: usize,
     j1: f64,
@@ -166,7 +181,11 @@ pub fn run(a: SolveArgs) -> CmdResult {
     if n_tau.pow(p as u32) > 1 << 22 {
         return Err(bad(format!("--n-tau {n_tau}: {n_tau}^{p} samples is too many")));
     }
-    let mut prob = HbProblem::new(&sys, p, a.nh, n_tau);
+    let part = match a.condense {
+        Condense::None => Partition::full(model.dofs()),
+        Condense::Nonlinear => Partition::new(model.dofs(), &model.nonlinear_dof_list()),
+    };
+    let mut prob = HbProblem::condensed(&sys, p, a.nh, n_tau, part);
     let length = st
         .contacts
         .iter()
@@ -210,23 +229,27 @@ pub fn run(a: SolveArgs) -> CmdResult {
     };
     let wall = clock.elapsed().as_secs_f64();
     let n = model.dofs();
+    // Every dof of the model, the linear ones recovered by eq. (36).
+    let zf = prob.recover(&sol.z, &sol.omega);
+    let rows = prob.harmonics.len();
     let coefficients = Coefficients {
         k: prob.harmonics.clone(),
-        cos: (0..prob.harmonics.len())
+        cos: (0..rows)
             .map(|r| {
                 (0..n)
-                    .map(|d| sol.z[HbProblem::coef_index(r, false) * n + d])
+                    .map(|d| zf[HbProblem::coef_index(r, false) * n + d])
                     .collect()
             })
             .collect(),
-        sin: (0..prob.harmonics.len())
+        sin: (0..rows)
             .map(|r| {
                 (0..n)
-                    .map(|d| if r == 0 { 0.0 } else { sol.z[2 * r * n + d] })
+                    .map(|d| if r == 0 { 0.0 } else { zf[2 * r * n + d] })
                     .collect()
             })
             .collect(),
     };
+
     let two_pi = 2.0 * std::f64::consts::PI;
     let out = Output {
         squeal_version: env!("CARGO_PKG_VERSION"),
@@ -239,6 +262,8 @@ pub fn run(a: SolveArgs) -> CmdResult {
         p,
         n_tau,
         linearization: "describing",
+        condense: a.condense,
+        unknowns: prob.len() + p,
         frequencies_hz: sol.omega.iter().map(|w| w / two_pi).collect(),
         iterations: sol.iterations,
         j1: sol.j1,

@@ -61,8 +61,8 @@ pub fn describing_constraint(
         .element_io
         .iter()
         .map(|io| {
-            let da: f64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| a * z[ca * n + g]).sum();
-            let db: f64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| a * z[cb * n + g]).sum();
+            let da: f64 = io.zpos.iter().zip(&io.a).map(|(&g, &a)| a * z[ca * n + g]).sum();
+            let db: f64 = io.zpos.iter().zip(&io.a).map(|(&g, &a)| a * z[cb * n + g]).sum();
             c64::new(da, -db)
         })
         .collect();
@@ -117,8 +117,9 @@ pub fn describing_constraint(
         grad_z = vec![0.0; prob.len()];
         grad_w = vec![0.0; p];
         // y = M⁻ᵀ w_v.
-        let wv = faer::Col::<c64>::from_fn(n, |i| best.left[n + i]);
-        let mt = Mat::<c64>::from_fn(n, n, |i, k| c64::new(sys.m[(k, i)], 0.0));
+        let nf = sys.dofs();
+        let wv = faer::Col::<c64>::from_fn(nf, |i| best.left[nf + i]);
+        let mt = Mat::<c64>::from_fn(nf, nf, |i, k| c64::new(sys.m[(k, i)], 0.0));
         let y = mt.partial_piv_lu().solve(&wv);
         for ((io, &(k, exact)), &dh) in eval.element_io.iter().zip(&kappa).zip(&deltas) {
             if !exact {
@@ -144,7 +145,7 @@ pub fn describing_constraint(
                         dd = c64::new(0.0, -io.a[l]);
                     }
                     let dk = (df - k * dd) * inv;
-                    grad_z[c * n + io.dofs[l]] += push(dk);
+                    grad_z[c * n + io.zpos[l]] += push(dk);
                 }
             }
             for jf in 0..p {

@@ -26,21 +26,28 @@ pub struct StartMode {
 
 /// z and ω of eq. (38) for amplitudes `etas`.
 pub fn initial_guess(prob: &HbProblem, u_static: &[f64], modes: &[StartMode], etas: &[f64]) -> Start {
+    // Kept dofs only (all of them without condensation).
     let n = prob.n;
+    let kept = &prob.part.kept;
     let mut z = vec![0.0; prob.len()];
-    z[..n].copy_from_slice(u_static);
+    for (i, &d) in kept.iter().enumerate() {
+        z[i] = u_static[d];
+    }
     let mut phase_dofs = Vec::new();
     for (j, (m, &eta)) in modes.iter().zip(etas).enumerate() {
         let r = prob.fundamental_row(j);
-        for d in 0..n {
-            z[(2 * r - 1) * n + d] = 2.0 * eta * m.shape[d].re;
-            z[(2 * r) * n + d] = -2.0 * eta * m.shape[d].im;
-        }
-        let dmax = (0..n)
-            .max_by(|&a, &b| m.shape[a].norm().total_cmp(&m.shape[b].norm()))
+        // The phase is fixed on the largest kept component; rotate Ψ so that it is real.
+        let imax = (0..n)
+            .max_by(|&a, &b| m.shape[kept[a]].norm().total_cmp(&m.shape[kept[b]].norm()))
             .unwrap_or(0);
-        z[(2 * r) * n + dmax] = 0.0;
-        phase_dofs.push(dmax);
+        let rot = m.shape[kept[imax]].conj() / m.shape[kept[imax]].norm().max(f64::MIN_POSITIVE);
+        for (i, &d) in kept.iter().enumerate() {
+            let psi = m.shape[d] * rot;
+            z[(2 * r - 1) * n + i] = 2.0 * eta * psi.re;
+            z[(2 * r) * n + i] = -2.0 * eta * psi.im;
+        }
+        z[(2 * r) * n + imax] = 0.0;
+        phase_dofs.push(imax);
     }
     Start {
         z,

@@ -8,6 +8,7 @@
 
 pub mod aft;
 pub mod coefficients;
+pub mod condense;
 pub mod constraint;
 pub mod gchbm;
 pub mod harmonic_set;
@@ -15,6 +16,7 @@ pub mod initialization;
 pub mod residual;
 
 pub use coefficients::Coefficients;
+pub use condense::Partition;
 pub use gchbm::{polish, solve, GchbmOptions, Iteration, Solution, Start};
 pub use harmonic_set::{harmonic_count, harmonic_set};
 pub use initialization::{estimate_eta, initial_guess, StartMode};

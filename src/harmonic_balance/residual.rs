@@ -9,7 +9,10 @@
 
 use faer::Mat;
 
+use faer::c64;
+
 use super::aft::Aft;
+use super::condense::{condensed_harmonic, Partition};
 use super::harmonic_set::harmonic_set;
 use crate::nonlinear::ForceElement;
 use crate::time_integration::SecondOrderSystem;
@@ -17,6 +20,10 @@ use crate::time_integration::SecondOrderSystem;
 /// The harmonic-balance problem of a system on a harmonic set.
 pub struct HbProblem<'a> {
     pub sys: &'a SecondOrderSystem,
+    /// Kept (unknown) and condensed (linear) dofs.
+    pub part: Partition,
+    /// Global dof → position among the kept dofs.
+    pos: Vec<Option<usize>>,
     pub harmonics: Vec<Vec<i32>>,
     pub p: usize,
     pub n: usize,
@@ -32,7 +39,10 @@ pub struct HbProblem<'a> {
 /// coefficients (row-major n_coef × (m·n_coef), column = local dof·n_coef + c)
 /// and `dfdw` with respect to ω (n_coef × p).
 pub struct ScalarIo {
+    /// Global dofs (for assembling the equivalent system).
     pub dofs: Vec<usize>,
+    /// Their positions among the kept dofs (for indexing z).
+    pub zpos: Vec<usize>,
     pub a: Vec<f64>,
     pub b: Vec<f64>,
     pub gap: f64,
@@ -59,8 +69,25 @@ pub struct Evaluation {
 
 impl<'a> HbProblem<'a> {
     /// The problem for `p` fundamentals and order `nh`, with `n_tau` samples per
-    /// torus axis.
+    /// torus axis, on all dofs.
     pub fn new(sys: &'a SecondOrderSystem, p: usize, nh: usize, n_tau: usize) -> Self {
+        Self::condensed(sys, p, nh, n_tau, Partition::full(sys.dofs()))
+    }
+
+    /// The problem condensed onto `part.kept` (eqs. 32–36). Every dof of every
+    /// nonlinear element must be kept.
+    pub fn condensed(sys: &'a SecondOrderSystem, p: usize, nh: usize, n_tau: usize, part: Partition) -> Self {
+        let mut pos = vec![None; sys.dofs()];
+        for (i, &d) in part.kept.iter().enumerate() {
+            pos[d] = Some(i);
+        }
+        assert!(
+            sys.fnl
+                .elements()
+                .iter()
+                .all(|e| e.dofs().iter().all(|&d| pos[d].is_some())),
+            "every dof of a nonlinear element must be kept"
+        );
         let harmonics = harmonic_set(p, nh);
         let n_coef = 2 * harmonics.len() - 1;
         let aft = Aft::new(&harmonics, n_tau);
@@ -79,12 +106,55 @@ impl<'a> HbProblem<'a> {
         HbProblem {
             sys,
             p,
-            n: sys.dofs(),
+            n: part.kept.len(),
             n_coef,
             harmonics,
             aft,
             dtau,
+            part,
+            pos,
         }
+    }
+
+    /// The coefficients of every dof from the kept ones (eq. 36), in the same
+    /// block layout with blocks of all n dofs.
+    pub fn recover(&self, z: &[f64], omega: &[f64]) -> Vec<f64> {
+        let (nk, nf) = (self.n, self.sys.dofs());
+        let w = self.frequencies(omega);
+        let mut full = vec![0.0; self.n_coef * nf];
+        for h in 0..self.harmonics.len() {
+            let (ra, rb) = if h == 0 {
+                (0, None)
+            } else {
+                (2 * h - 1, Some(2 * h))
+            };
+            for (i, &d) in self.part.kept.iter().enumerate() {
+                full[ra * nf + d] = z[ra * nk + i];
+                if let Some(rb) = rb {
+                    full[rb * nf + d] = z[rb * nk + i];
+                }
+            }
+            if self.part.linear.is_empty() {
+                continue;
+            }
+            let ch = condensed_harmonic(
+                self.sys,
+                &self.part,
+                w[h],
+                (h == 0).then_some(&self.sys.f_out[..]),
+            );
+            for (l, &d) in self.part.linear.iter().enumerate() {
+                let mut cl = ch.zf[l];
+                for i in 0..nk {
+                    cl -= ch.s[(l, i)] * c64::new(z[ra * nk + i], rb.map_or(0.0, |rb| -z[rb * nk + i]));
+                }
+                full[ra * nf + d] = cl.re;
+                if let Some(rb) = rb {
+                    full[rb * nf + d] = -cl.im;
+                }
+            }
+        }
+        full
     }
 
     /// Number of coefficient unknowns N = n_coef·n.
@@ -154,82 +224,69 @@ impl<'a> HbProblem<'a> {
         let sys = self.sys;
         let w = self.frequencies(omega);
         let mut r = vec![0.0; big];
-        // Linear part Λ z (eq. 19) and −F̂_out (static load: constant block only).
+        let mut drdz = jacobian.then(|| Mat::<f64>::zeros(big, big));
+        let mut drdw = jacobian.then(|| Mat::<f64>::zeros(big, self.p));
+        // Linear part per harmonic through the (condensed) complex dynamic
+        // stiffness: c = a − i·b, R_cos = Re(Z̃c), R_sin = −Im(Z̃c).
         let mut lin_norm = 0.0f64;
-        for row in 0..nc {
-            let h = row.div_ceil(2);
+        let kept = &self.part.kept;
+        for h in 0..self.harmonics.len() {
             let wk = w[h];
-            let pair = if row == 0 {
-                None
-            } else if row % 2 == 1 {
-                Some(row + 1)
+            let ch = condensed_harmonic(sys, &self.part, wk, (h == 0).then_some(&sys.f_out[..]));
+            let (ra, rb) = if h == 0 {
+                (0, None)
             } else {
-                Some(row - 1)
+                (2 * h - 1, Some(2 * h))
             };
-            let sign = if row % 2 == 1 { 1.0 } else { -1.0 };
+            let c: Vec<c64> = (0..n)
+                .map(|i| c64::new(z[ra * n + i], rb.map_or(0.0, |rb| -z[rb * n + i])))
+                .collect();
             for i in 0..n {
-                let (mut kz, mut mz, mut dz) = (0.0, 0.0, 0.0);
+                let mut zc = c64::new(0.0, 0.0);
+                let (mut kz, mut mz) = (0.0, 0.0);
                 for j in 0..n {
-                    kz += sys.k[(i, j)] * z[row * n + j];
-                    mz += wk * wk * sys.m[(i, j)] * z[row * n + j];
-                    if let Some(pr) = pair {
-                        dz += sign * wk * sys.d[(i, j)] * z[pr * n + j];
-                    }
+                    zc += ch.z[(i, j)] * c[j];
+                    // Term sizes for the scale (the sum vanishes at resonance).
+                    kz += sys.k[(kept[i], kept[j])] * c[j].norm();
+                    mz += wk * wk * sys.m[(kept[i], kept[j])] * c[j].norm();
                 }
-                // The scale measures the terms, not their (vanishing) sum.
-                lin_norm += kz * kz + mz * mz + dz * dz;
-                r[row * n + i] = kz - mz + dz - if row == 0 { sys.f_out[i] } else { 0.0 };
+                lin_norm += kz * kz + mz * mz;
+                r[ra * n + i] = zc.re - ch.f[i].re;
+                if let Some(rb) = rb {
+                    r[rb * n + i] = -zc.im + ch.f[i].im;
+                }
             }
-        }
-        let mut drdz = jacobian.then(|| {
-            let mut jz = Mat::<f64>::zeros(big, big);
-            for row in 0..nc {
-                let h = row.div_ceil(2);
-                let wk = w[h];
-                let pair = if row == 0 {
-                    None
-                } else if row % 2 == 1 {
-                    Some(row + 1)
-                } else {
-                    Some(row - 1)
-                };
-                let sign = if row % 2 == 1 { 1.0 } else { -1.0 };
+            if let (Some(jz), Some(jw)) = (drdz.as_mut(), drdw.as_mut()) {
                 for i in 0..n {
                     for j in 0..n {
-                        jz[(row * n + i, row * n + j)] = sys.k[(i, j)] - wk * wk * sys.m[(i, j)];
-                        if let Some(pr) = pair {
-                            jz[(row * n + i, pr * n + j)] = sign * wk * sys.d[(i, j)];
+                        let zz = ch.z[(i, j)];
+                        jz[(ra * n + i, ra * n + j)] = zz.re;
+                        if let Some(rb) = rb {
+                            jz[(ra * n + i, rb * n + j)] = zz.im;
+                            jz[(rb * n + i, ra * n + j)] = -zz.im;
+                            jz[(rb * n + i, rb * n + j)] = zz.re;
+                        }
+                    }
+                }
+                if h > 0 {
+                    let rb = 2 * h;
+                    for jf in 0..self.p {
+                        let kj = self.harmonics[h][jf] as f64;
+                        if kj == 0.0 {
+                            continue;
+                        }
+                        for i in 0..n {
+                            let mut dzc = c64::new(0.0, 0.0);
+                            for j in 0..n {
+                                dzc += ch.dz[(i, j)] * c[j];
+                            }
+                            jw[(ra * n + i, jf)] = kj * dzc.re;
+                            jw[(rb * n + i, jf)] = -kj * dzc.im;
                         }
                     }
                 }
             }
-            jz
-        });
-        let mut drdw = jacobian.then(|| {
-            // ∂Λ/∂ωⱼ z: d(wk)/dωⱼ = kⱼ.
-            let mut jw = Mat::<f64>::zeros(big, self.p);
-            for row in 1..nc {
-                let h = row.div_ceil(2);
-                let wk = w[h];
-                let pr = if row % 2 == 1 { row + 1 } else { row - 1 };
-                let sign = if row % 2 == 1 { 1.0 } else { -1.0 };
-                for jf in 0..self.p {
-                    let kj = self.harmonics[h][jf] as f64;
-                    if kj == 0.0 {
-                        continue;
-                    }
-                    for i in 0..n {
-                        let mut acc = 0.0;
-                        for j in 0..n {
-                            acc += -2.0 * wk * kj * sys.m[(i, j)] * z[row * n + j]
-                                + sign * kj * sys.d[(i, j)] * z[pr * n + j];
-                        }
-                        jw[(row * n + i, jf)] = acc;
-                    }
-                }
-            }
-            jw
-        });
+        }
         // Nonlinear forces through the AFT, element by element.
         let ns = self.aft.n_samples();
         let vmat = jacobian.then(|| self.velocity_matrix(omega));
@@ -247,7 +304,8 @@ impl<'a> HbProblem<'a> {
             let mut cbuf = vec![0.0; nc];
             let mut vbuf = vec![0.0; nc];
             let mut local_coef = vec![vec![0.0; nc]; m];
-            for (l, &g) in d.iter().enumerate() {
+            let zp: Vec<usize> = d.iter().map(|&g| self.pos[g].expect("kept")).collect();
+            for (l, &g) in zp.iter().enumerate() {
                 for c in 0..nc {
                     cbuf[c] = z[c * n + g];
                 }
@@ -289,6 +347,7 @@ impl<'a> HbProblem<'a> {
             let lstar = (0..m).find(|&l| sb[l] != 0.0).unwrap_or(0);
             let mut io = ScalarIo {
                 dofs: d.clone(),
+                zpos: zp.clone(),
                 a: sa,
                 b: sb.clone(),
                 gap: sgap,
@@ -304,7 +363,7 @@ impl<'a> HbProblem<'a> {
             for a in 0..m {
                 self.aft.to_coefficients(&fs[a], &mut fcoef[a]);
                 for c in 0..nc {
-                    r[c * n + d[a]] += fcoef[a][c];
+                    r[c * n + zp[a]] += fcoef[a][c];
                     fnl_norm += fcoef[a][c] * fcoef[a][c];
                 }
             }
@@ -319,7 +378,7 @@ impl<'a> HbProblem<'a> {
                             self.aft.galerkin(&ku[a][b], &mut g);
                             for rr in 0..nc {
                                 for cc in 0..nc {
-                                    jz[(rr * n + d[a], cc * n + d[b])] += g[rr * nc + cc];
+                                    jz[(rr * n + zp[a], cc * n + zp[b])] += g[rr * nc + cc];
                                     if a == lstar {
                                         io.dfdz[rr * m * nc + b * nc + cc] += g[rr * nc + cc] / sb[a];
                                     }
@@ -335,7 +394,7 @@ impl<'a> HbProblem<'a> {
                                     for q in 0..nc {
                                         acc += gv[rr * nc + q] * vm[q * nc + cc];
                                     }
-                                    jz[(rr * n + d[a], cc * n + d[b])] += acc;
+                                    jz[(rr * n + zp[a], cc * n + zp[b])] += acc;
                                     if a == lstar {
                                         io.dfdz[rr * m * nc + b * nc + cc] += acc / sb[a];
                                     }
@@ -350,7 +409,7 @@ impl<'a> HbProblem<'a> {
                                             (0..nc).map(|cc| t[q * nc + cc] * local_coef[b][cc]).sum();
                                         acc += gv[rr * nc + q] * tz;
                                     }
-                                    jw[(rr * n + d[a], jf)] += acc;
+                                    jw[(rr * n + zp[a], jf)] += acc;
                                     if a == lstar {
                                         io.dfdw[rr * self.p + jf] += acc / sb[a];
                                     }
