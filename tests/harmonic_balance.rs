@@ -294,7 +294,7 @@ fn condensed_and_full_solutions_agree() {
     // The 60 Hz pad mode, started on its large limit cycle.
     let m60: Vec<StartMode> = modes
         .iter()
-        .filter(|m| (m.s.im / 6.283 - 60.0).abs() < 2.0)
+        .filter(|m| (m.s.im / std::f64::consts::TAU - 60.0).abs() < 2.0)
         .cloned()
         .collect();
     assert_eq!(m60.len(), 1);
