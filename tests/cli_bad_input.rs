@@ -1,9 +1,11 @@
 //! Bad input (SPEC §7): each case exits with code 2, names the file and the
 //! field, never panics and leaves no result file behind.
 
+mod common;
+use common::squeal;
+
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const GOOD_TOML: &str = r#"
 [model]
@@ -56,16 +58,6 @@ impl Case {
     fn model(&self) -> PathBuf {
         self.dir.path().join("model.toml")
     }
-}
-
-fn squeal(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_squeal"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    (out.status.code().unwrap_or(-1), stderr)
 }
 
 /// Runs `squeal stability MODEL --out OUT` and asserts exit 2, the phrases in

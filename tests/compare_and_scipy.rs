@@ -1,25 +1,13 @@
 //! `squeal integrate` against scipy's DOP853 on an exported model, and
 //! `squeal compare` end to end on a harmonic fit of a time response.
 
+mod common;
+use common::{run, squeal_cmd as squeal};
+
 use std::path::Path;
 use std::process::Command;
 
 use squeal::harmonic_balance::Coefficients;
-
-fn run(cmd: &mut Command) -> String {
-    let out = cmd.output().expect("cannot start the command");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
-    text
-}
-
-fn squeal() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_squeal"))
-}
 
 #[test]
 fn runge_kutta_matches_scipy_dop853_on_the_contact_model() {

@@ -3,19 +3,11 @@
 //! models: 1e-4 in μ, 1e-4 relative in frequency. Needs python3 with numpy and
 //! scipy (`.ci/run` installs them).
 
+mod common;
+use common::run;
+
 use std::path::Path;
 use std::process::Command;
-
-fn run(cmd: &mut Command) -> String {
-    let out = cmd.output().expect("cannot start the command");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
-    text
-}
 
 fn cross_check(example: &str, set: &[&str], grid: &str) {
     let dir = tempfile::tempdir().unwrap();

@@ -1,21 +1,8 @@
 //! `squeal solve` end to end: GCHBM against time integration on a contact
 //! model whose contact opens over part of the cycle, and bad input.
 
-use std::process::Command;
-
-fn squeal(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_squeal"))
-        .args(args)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(!text.contains("panicked"), "{text}");
-    (out.status.code().unwrap_or(-1), text)
-}
+mod common;
+use common::squeal;
 
 #[test]
 fn gchbm_agrees_with_time_integration_on_the_hoffmann_contact_model() {

@@ -7,11 +7,11 @@ use serde::Deserialize;
 use squeal::comparison::{compare, hb_signals, hb_summary, Comparison};
 use squeal::harmonic_balance::Coefficients;
 use squeal::report::plot::{self, Color, Figure, LineStyle, Panel, Series};
-use squeal::signal::{welch, WelchOptions};
+use squeal::report::spectra::psd_series;
 use squeal::steady_response::ResponseSummary;
 
 use super::integrate_cmd::Signals;
-use super::output::write_json;
+use super::output::write_result;
 use super::{CmdResult, Failure};
 
 #[derive(Args)]
@@ -113,13 +113,7 @@ pub fn run(a: CompareArgs) -> CmdResult {
     if !a.quiet {
         print(&c, &time.signals.dofs);
     }
-    let json = a
-        .json
-        .clone()
-        .or_else(|| a.out.as_ref().map(|d| d.join("compare.json")));
-    if let Some(p) = &json {
-        write_json(p, &c)?;
-    }
+    write_result(a.json.as_deref(), a.out.as_deref(), "compare.json", &c)?;
     if let Some(dir) = &a.out {
         figures(dir, &hb, &time.signals).map_err(Failure::io)?;
     }
@@ -184,19 +178,9 @@ fn figures(dir: &Path, hb: &HbResult, s: &Signals) -> anyhow::Result<()> {
             (&s.u[i], s.fs, "time integration", Color::Grey(120)),
             (&u[d], fs, "GCHBM", Color::Palette(0)),
         ] {
-            if let Ok(p) = welch(x, rate, &WelchOptions::for_resolution(rate, x.len(), df)) {
-                let fmax = 6.0 * hb.frequencies_hz.iter().copied().fold(0.0, f64::max);
-                let keep: Vec<usize> = (0..p.frequency_hz.len())
-                    .filter(|&k| p.frequency_hz[k] <= fmax && p.density[k] > 0.0)
-                    .collect();
-                psd.series.push(
-                    Series::new(
-                        keep.iter().map(|&k| p.frequency_hz[k]).collect(),
-                        keep.iter().map(|&k| p.density[k]).collect(),
-                    )
-                    .label(label)
-                    .color(color),
-                );
+            let fmax = 6.0 * hb.frequencies_hz.iter().copied().fold(0.0, f64::max);
+            if let Some(series) = psd_series(x, rate, df, fmax) {
+                psd.series.push(series.label(label).color(color));
             }
         }
         plot::save(

@@ -7,13 +7,13 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use squeal::report::plot::{self, Color, Figure, Panel, Series};
-use squeal::signal::{welch, WelchOptions};
+use squeal::report::spectra::psd_series;
 use squeal::steady_response::{summarize, ResponseSummary};
 use squeal::time_integration::{
     integrate, perturbed_start, Method, Run, RunOptions, SecondOrderSystem, State,
 };
 
-use super::output::{write_csv, write_json};
+use super::output::{write_csv, write_result};
 use super::source::ModelSource;
 use super::{CmdResult, Failure};
 
@@ -271,13 +271,7 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
             summary.rms[r], summary.peak[r], summary.mean[r]
         );
     }
-    let json = a
-        .json
-        .clone()
-        .or_else(|| a.out.as_ref().map(|d| d.join("integrate.json")));
-    if let Some(p) = &json {
-        write_json(p, &out)?;
-    }
+    write_result(a.json.as_deref(), a.out.as_deref(), "integrate.json", &out)?;
     if let Some(dir) = &a.out {
         write_signals(dir, &run, &dofs)?;
         figures(dir, &run, &dofs, &summary).map_err(Failure::io)?;
@@ -314,7 +308,6 @@ fn figures(dir: &std::path::Path, run: &Run, dofs: &[usize], s: &ResponseSummary
     let n = run.u.first().map_or(0, Vec::len);
     let df =
         (s.frequencies_hz.iter().copied().fold(f64::INFINITY, f64::min) / 20.0).max(run.fs / n as f64 * 4.0);
-    let wopt = WelchOptions::for_resolution(run.fs, n, df);
     let mut psd = Panel::new(
         "Power spectral density (Welch, Hann, 50 % overlap)",
         "frequency [Hz]",
@@ -328,18 +321,9 @@ fn figures(dir: &std::path::Path, run: &Run, dofs: &[usize], s: &ResponseSummary
     );
     let fmax = s.lines.iter().map(|l| l.frequency_hz).fold(0.0, f64::max) * 1.3;
     for (c, &d) in dofs.iter().enumerate() {
-        if let Ok(p) = welch(&run.u[d], run.fs, &wopt) {
-            let keep: Vec<usize> = (0..p.frequency_hz.len())
-                .filter(|&i| p.frequency_hz[i] <= fmax.max(1.0))
-                .collect();
-            psd.series.push(
-                Series::new(
-                    keep.iter().map(|&i| p.frequency_hz[i]).collect(),
-                    keep.iter().map(|&i| p.density[i]).collect(),
-                )
-                .label(format!("dof {d}"))
-                .color(Color::Palette(c)),
-            );
+        if let Some(series) = psd_series(&run.u[d], run.fs, df, fmax.max(1.0)) {
+            psd.series
+                .push(series.label(format!("dof {d}")).color(Color::Palette(c)));
         }
         let mean = s.mean[d];
         cycles.series.push(

@@ -37,3 +37,18 @@ pub fn write_csv(path: &Path, header: &[String], rows: &[Vec<f64>]) -> Result<()
     })
     .map_err(|e| Failure::io(anyhow::anyhow!("cannot write {}: {e}", path.display())))
 }
+
+/// Writes a command's JSON result to `--json FILE`, or else to `DIR/<name>`
+/// with `--out DIR`; returns the path written, if any.
+pub fn write_result<T: Serialize>(
+    json: Option<&Path>,
+    out: Option<&Path>,
+    name: &str,
+    value: &T,
+) -> Result<Option<std::path::PathBuf>, Failure> {
+    let path = json.map(Path::to_path_buf).or_else(|| out.map(|d| d.join(name)));
+    if let Some(p) = &path {
+        write_json(p, value)?;
+    }
+    Ok(path)
+}

@@ -12,7 +12,7 @@ use squeal::harmonic_balance::{
 use squeal::statics::{solve_static, StaticOptions};
 use squeal::time_integration::SecondOrderSystem;
 
-use super::output::write_json;
+use super::output::write_result;
 use super::source::ModelSource;
 use super::{CmdResult, Failure};
 
@@ -300,13 +300,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
             println!("  plain harmonic balance from there: relative distance {d:.2e}");
         }
     }
-    let json = a
-        .json
-        .clone()
-        .or_else(|| a.out.as_ref().map(|d| d.join("solve.json")));
-    if let Some(p) = &json {
-        write_json(p, &out)?;
-    }
+    write_result(a.json.as_deref(), a.out.as_deref(), "solve.json", &out)?;
     if !sol.converged {
         return Err(Failure::not_converged(anyhow::anyhow!(
             "GCHBM did not converge: {} (history in the JSON)",

@@ -10,7 +10,7 @@ use squeal::report::coalescence::{coalescence_figure, Branch as FigBranch, HopfM
 use squeal::stability::{sweep, Crossing, SweepOptions, SweepResult};
 use squeal::statics::{solve_static, ContactState, StaticOptions};
 
-use super::output::{write_csv, write_json};
+use super::output::{write_csv, write_result};
 use super::source::ModelSource;
 use super::{CmdResult, Failure};
 
@@ -192,12 +192,7 @@ pub fn run(a: StabilityArgs) -> CmdResult {
         },
         wall_time_s: wall,
     };
-    let json = a
-        .json
-        .clone()
-        .or_else(|| a.out.as_ref().map(|d| d.join("stability.json")));
-    if let Some(p) = &json {
-        write_json(p, &output)?;
+    if let Some(p) = write_result(a.json.as_deref(), a.out.as_deref(), "stability.json", &output)? {
         if !a.quiet {
             println!("wrote {}", p.display());
         }

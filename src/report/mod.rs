@@ -3,3 +3,4 @@
 
 pub mod coalescence;
 pub mod plot;
+pub mod spectra;

@@ -1,0 +1,33 @@
+//! Helpers shared by the integration tests that run the `squeal` binary.
+#![allow(dead_code)]
+
+use std::process::Command;
+
+/// The `squeal` binary under test.
+pub fn squeal_cmd() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_squeal"))
+}
+
+/// Runs `squeal ARGS`: (exit code, stdout + stderr). Fails the test on a panic.
+pub fn squeal(args: &[&str]) -> (i32, String) {
+    let out = squeal_cmd().args(args).output().unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!text.contains("panicked"), "panic: {text}");
+    (out.status.code().unwrap_or(-1), text)
+}
+
+/// Runs a command that must succeed; returns stdout + stderr.
+pub fn run(cmd: &mut Command) -> String {
+    let out = cmd.output().expect("cannot start the command");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
+    text
+}
