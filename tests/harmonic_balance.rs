@@ -1,6 +1,6 @@
 //! GCHBM: Jacobians against finite differences, and the SPEC §6 oscillators.
 
-use squeal::harmonic_balance::constraint::describing_constraint;
+use squeal::harmonic_balance::constraint::{constraint, describing_constraint, Linearization};
 use squeal::harmonic_balance::initialization::unstable_modes;
 use squeal::harmonic_balance::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem, StartMode};
 use squeal::model::examples;
@@ -330,4 +330,44 @@ fn condensed_and_full_solutions_agree() {
     // The hub (linear dof 6) moves: the recovery is not trivial.
     let hub = (1..13).map(|c| rec[c * 7 + 6].abs()).fold(0.0, f64::max);
     assert!(hub > 1e-9, "hub amplitude {hub:e}");
+}
+
+#[test]
+fn sample_based_constraint_gradients_match_finite_differences() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut prob = HbProblem::new(&sys, 1, 3, 16);
+    let (mut z, omega, modes) = contact_problem_start(&sys, &st.u, &prob, 5e-4);
+    let mut rng = Rng(9);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += 1e-4 * zmax * rng.next();
+    }
+    for lin in [Linearization::Iwan, Linearization::Tangent] {
+        let ev = prob.evaluate(&z, &omega, true);
+        let c = constraint(&prob, &ev, &z, &omega, 0, &modes[0].shape, lin).unwrap();
+        let gmax = c.grad_z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(gmax > 0.0);
+        let mut worst: f64 = 0.0;
+        for k in 0..z.len() {
+            let (mut zp, mut zm) = (z.clone(), z.clone());
+            let h = 1e-7 * zmax;
+            zp[k] += h;
+            zm[k] -= h;
+            let ep = prob.evaluate(&zp, &omega, false);
+            let em = prob.evaluate(&zm, &omega, false);
+            let fp = constraint(&prob, &ep, &zp, &omega, 0, &modes[0].shape, lin)
+                .unwrap()
+                .phi
+                .re;
+            let fm = constraint(&prob, &em, &zm, &omega, 0, &modes[0].shape, lin)
+                .unwrap()
+                .phi
+                .re;
+            worst = worst.max(((fp - fm) / (2.0 * h) - c.grad_z[k]).abs() / gmax);
+        }
+        assert!(worst < 1e-4, "{lin:?}: relative gradient error {worst:e}");
+    }
 }

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
+use squeal::harmonic_balance::constraint::Linearization;
 use squeal::harmonic_balance::initialization::unstable_modes;
 use squeal::harmonic_balance::{
     estimate_eta, initial_guess, polish, solve, Coefficients, GchbmOptions, HbProblem, Iteration, Partition,
@@ -15,6 +16,14 @@ use squeal::time_integration::SecondOrderSystem;
 use super::output::write_result;
 use super::source::ModelSource;
 use super::{CmdResult, Failure};
+
+/// The `--linearization` choices.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum LinArg {
+    Describing,
+    Iwan,
+    Tangent,
+}
 
 /// Which unknowns the harmonic balance keeps.
 #[derive(Clone, Copy, Debug, ValueEnum, Serialize, PartialEq, Eq)]
@@ -54,11 +63,17 @@ pub struct SolveArgs {
     /// (default: the describing-function estimate).
     #[arg(long, value_delimiter = ',')]
     eta: Vec<f64>,
-    /// Convergence tolerances on J₁ (relative residual) and J₂ (max |Re φ|/ω).
-    #[arg(long, default_value_t = 1e-9)]
-    eps1: f64,
-    #[arg(long, default_value_t = 1e-9)]
-    eps2: f64,
+    /// Equivalent linearization in J₂: describing (consistent with the harmonic
+    /// balance), iwan (the paper's mean-square stiffness) or tangent (time-averaged).
+    #[arg(long, value_enum, default_value = "describing")]
+    linearization: LinArg,
+    /// Convergence tolerances on J₁ (relative residual) and J₂ (max |Re φ|/ω);
+    /// default 1e-9 with describing, the paper's 0.01 with iwan and tangent (which
+    /// cannot meet J₁ and J₂ exactly together).
+    #[arg(long)]
+    eps1: Option<f64>,
+    #[arg(long)]
+    eps2: Option<f64>,
     #[arg(long, default_value_t = 200)]
     max_iterations: usize,
     /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
@@ -89,7 +104,7 @@ struct Output<'a> {
     nh: usize,
     p: usize,
     n_tau: usize,
-    linearization: &'static str,
+    linearization: Linearization,
     condense: Condense,
     unknowns: usize,
     frequencies_hz: Vec<f64>,
@@ -216,10 +231,21 @@ pub fn run(a: SolveArgs) -> CmdResult {
             etas
         );
     }
+    let linearization = match a.linearization {
+        LinArg::Describing => Linearization::Describing,
+        LinArg::Iwan => Linearization::Iwan,
+        LinArg::Tangent => Linearization::Tangent,
+    };
+    let loose = if linearization == Linearization::Describing {
+        1e-9
+    } else {
+        1e-2
+    };
     let opt = GchbmOptions {
-        eps1: a.eps1,
-        eps2: a.eps2,
+        eps1: a.eps1.unwrap_or(loose),
+        eps2: a.eps2.unwrap_or(loose),
         max_iterations: a.max_iterations,
+        linearization,
     };
     let sol = solve(&mut prob, &start, &opt);
     let pol = if sol.converged {
@@ -261,7 +287,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         nh: a.nh,
         p,
         n_tau,
-        linearization: "describing",
+        linearization,
         condense: a.condense,
         unknowns: prob.len() + p,
         frequencies_hz: sol.omega.iter().map(|w| w / two_pi).collect(),

@@ -19,6 +19,90 @@ use faer::{c64, Mat};
 use super::residual::{Evaluation, HbProblem};
 use crate::stability::{mac, FirstOrder};
 
+/// The equivalent linearization of the contact forces in J₂.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Linearization {
+    /// Per mode and element: κ = F̂(eⱼ)/δ̂(eⱼ) (SPEC §4; consistent with J₁).
+    Describing,
+    /// Iwan's mean-square equivalent stiffness per element (the paper's):
+    /// k = Σ(F − F̄)(δ − δ̄)/Σ(δ − δ̄)² over the hyper-time samples.
+    Iwan,
+    /// The time-averaged tangent per element: k = mean dF/dδ.
+    Tangent,
+}
+
+/// Equivalent stiffness per element for the sample-based linearizations and
+/// its gradient with respect to z (length N, empty without Jacobian).
+fn sample_stiffness(
+    prob: &HbProblem,
+    io: &super::residual::ScalarIo,
+    lin: Linearization,
+    grad: bool,
+) -> (f64, Vec<f64>) {
+    let ns = io.delta_s.len() as f64;
+    let nc = prob.n_coef;
+    let n = prob.n;
+    let dbar = io.delta_s.iter().sum::<f64>() / ns;
+    let fbar = io.f_s.iter().sum::<f64>() / ns;
+    // w_s: dk = Σ_s w_s dδ_s.
+    let (k, w): (f64, Vec<f64>) = match lin {
+        Linearization::Iwan => {
+            let v: f64 = io.delta_s.iter().map(|d| (d - dbar).powi(2)).sum();
+            let c: f64 = io
+                .delta_s
+                .iter()
+                .zip(&io.f_s)
+                .map(|(d, f)| (d - dbar) * (f - fbar))
+                .sum();
+            if v <= 0.0 {
+                // No oscillation of δ: the tangent at the (constant) input.
+                let k = io.slope_s.iter().sum::<f64>() / ns;
+                (k, vec![0.0; io.delta_s.len()])
+            } else {
+                let k = c / v;
+                let w = (0..io.delta_s.len())
+                    .map(|s| {
+                        ((io.delta_s[s] - dbar) * io.slope_s[s] + (io.f_s[s] - fbar)
+                            - 2.0 * k * (io.delta_s[s] - dbar))
+                            / v
+                    })
+                    .collect();
+                (k, w)
+            }
+        }
+        _ => {
+            let k = io.slope_s.iter().sum::<f64>() / ns;
+            let w = if io.curvature_s.is_empty() {
+                vec![]
+            } else {
+                io.curvature_s.iter().map(|c| c / ns).collect()
+            };
+            (k, w)
+        }
+    };
+    if !grad || w.is_empty() {
+        return (k, Vec::new());
+    }
+    let mut g = vec![0.0; prob.len()];
+    // dδ_s/dz[c·n + pos_l] = a_l E[s][c].
+    let mut proj = vec![0.0; nc];
+    for (s, ws) in w.iter().enumerate() {
+        if *ws == 0.0 {
+            continue;
+        }
+        for c in 0..nc {
+            proj[c] += ws * prob.basis[s * nc + c];
+        }
+    }
+    for (l, &zp) in io.zpos.iter().enumerate() {
+        for c in 0..nc {
+            g[c * n + zp] += io.a[l] * proj[c];
+        }
+    }
+    (k, g)
+}
+
 /// One mode's constraint value and gradient.
 pub struct ModeConstraint {
     /// The tracked eigenvalue φⱼ of the equivalent system.
@@ -37,6 +121,8 @@ pub enum ConstraintError {
     NoMode(usize),
     #[error("eigenvalue analysis of the equivalent system failed: {0}")]
     Cea(String),
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// Re φⱼ and its gradient for fundamental `j`. `eval` must come from
@@ -51,6 +137,27 @@ pub fn describing_constraint(
     j: usize,
     reference: &[c64],
 ) -> Result<ModeConstraint, ConstraintError> {
+    constraint(prob, eval, z, omega, j, reference, Linearization::Describing)
+}
+
+/// Re φⱼ and its gradient with the chosen linearization.
+pub fn constraint(
+    prob: &HbProblem,
+    eval: &Evaluation,
+    z: &[f64],
+    omega: &[f64],
+    j: usize,
+    reference: &[c64],
+    lin: Linearization,
+) -> Result<ModeConstraint, ConstraintError> {
+    if lin != Linearization::Describing {
+        if let Some(io) = eval.element_io.iter().find(|io| io.uses_velocity) {
+            return Err(ConstraintError::Unsupported(format!(
+                "the {lin:?} linearization needs displacement-only laws (element on dofs {:?} depends on velocity)",
+                io.dofs
+            )));
+        }
+    }
     let (n, nc, p) = (prob.n, prob.n_coef, prob.p);
     let sys = prob.sys;
     let rj = prob.fundamental_row(j);
@@ -69,7 +176,14 @@ pub fn describing_constraint(
     let dmax = deltas.iter().map(|d| d.norm()).fold(0.0, f64::max);
     let with_grad = !eval.element_io.first().is_none_or(|io| io.dfdz.is_empty()) && eval.drdz.is_some();
     let mut kappa = Vec::with_capacity(deltas.len());
+    let mut sample_grads: Vec<Vec<f64>> = Vec::new();
     for (io, &dh) in eval.element_io.iter().zip(&deltas) {
+        if lin != Linearization::Describing {
+            let (k, g) = sample_stiffness(prob, io, lin, with_grad);
+            kappa.push((c64::new(k, 0.0), true));
+            sample_grads.push(g);
+            continue;
+        }
         let fh = c64::new(io.f[ca], -io.f[cb]);
         if dh.norm() > 1e-9 * dmax && dmax > 0.0 {
             kappa.push((fh / dh, true));
@@ -121,9 +235,18 @@ pub fn describing_constraint(
         let wv = faer::Col::<c64>::from_fn(nf, |i| best.left[nf + i]);
         let mt = Mat::<c64>::from_fn(nf, nf, |i, k| c64::new(sys.m[(k, i)], 0.0));
         let y = mt.partial_piv_lu().solve(&wv);
-        for ((io, &(k, exact)), &dh) in eval.element_io.iter().zip(&kappa).zip(&deltas) {
+        for (e, ((io, &(k, exact)), &dh)) in eval.element_io.iter().zip(&kappa).zip(&deltas).enumerate() {
             if !exact {
                 continue; // mean-tangent elements: κ held fixed (see module docs)
+            }
+            if lin != Linearization::Describing {
+                let yb: c64 = io.dofs.iter().zip(&io.b).map(|(&g, &b)| y[g] * b).sum();
+                let apsi: c64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| best.shape[g] * a).sum();
+                let beta = -(yb * apsi);
+                for (gz, dk) in grad_z.iter_mut().zip(&sample_grads[e]) {
+                    *gz += (beta * dk).re;
+                }
+                continue;
             }
             let yb: c64 = io.dofs.iter().zip(&io.b).map(|(&g, &b)| y[g] * b).sum();
             let apsi: c64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| best.shape[g] * a).sum();

@@ -8,7 +8,7 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Col, Mat};
 use serde::Serialize;
 
-use super::constraint::{describing_constraint, ConstraintError};
+use super::constraint::{constraint, ConstraintError, Linearization};
 use super::residual::HbProblem;
 
 /// Settings.
@@ -19,6 +19,8 @@ pub struct GchbmOptions {
     /// J₂ = maxⱼ |Re φⱼ| / ωⱼ below this.
     pub eps2: f64,
     pub max_iterations: usize,
+    /// The equivalent linearization in J₂.
+    pub linearization: Linearization,
 }
 
 impl Default for GchbmOptions {
@@ -27,6 +29,7 @@ impl Default for GchbmOptions {
             eps1: 1e-9,
             eps2: 1e-9,
             max_iterations: 200,
+            linearization: Linearization::Describing,
         }
     }
 }
@@ -85,6 +88,7 @@ fn evaluate(
     r_scale: f64,
     a_scale: f64,
     jac: bool,
+    lin: Linearization,
 ) -> Result<Point, ConstraintError> {
     let nz = prob.len();
     let p = prob.p;
@@ -116,7 +120,7 @@ fn evaluate(
         if let Some(j) = jm.as_mut() {
             j[(nz + jf, idx)] = 1.0 / a_scale;
         }
-        let c = describing_constraint(prob, &ev, z, omega, jf, &shapes[jf])?;
+        let c = constraint(prob, &ev, z, omega, jf, &shapes[jf], lin)?;
         f[nz + p + jf] = c.phi.re / omega[jf];
         if let Some(j) = jm.as_mut() {
             for (k, g) in c.grad_z.iter().enumerate() {
@@ -180,7 +184,16 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
             diagnosis: why,
         }
     };
-    let mut pt = match evaluate(prob, &x, start, &shapes, r_scale, a_scale, true) {
+    let mut pt = match evaluate(
+        prob,
+        &x,
+        start,
+        &shapes,
+        r_scale,
+        a_scale,
+        true,
+        opt.linearization,
+    ) {
         Ok(p) => p,
         Err(e) => return fail(x, history, 0, e.to_string()),
     };
@@ -235,7 +248,16 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
                 lambda *= 4.0;
                 continue;
             }
-            match evaluate(prob, &trial, start, &shapes, r_scale, a_scale, false) {
+            match evaluate(
+                prob,
+                &trial,
+                start,
+                &shapes,
+                r_scale,
+                a_scale,
+                false,
+                opt.linearization,
+            ) {
                 Ok(tp) if norm(&tp.f) < cost0 => {
                     x = trial;
                     lambda = (lambda / 3.0).max(1e-12);
@@ -248,7 +270,16 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
         if !accepted {
             return fail(x, history, it + 1, "stalled: no step reduces the residual (initial amplitude too far, or Nh too small for this response)".into());
         }
-        pt = match evaluate(prob, &x, start, &shapes, r_scale, a_scale, true) {
+        pt = match evaluate(
+            prob,
+            &x,
+            start,
+            &shapes,
+            r_scale,
+            a_scale,
+            true,
+            opt.linearization,
+        ) {
             Ok(p) => p,
             Err(e) => return fail(x, history, it + 1, e.to_string()),
         };

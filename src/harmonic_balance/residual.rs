@@ -31,6 +31,8 @@ pub struct HbProblem<'a> {
     aft: Aft,
     /// ∂/∂τⱼ on one scalar's coefficients: row-major n_coef × n_coef, per j.
     dtau: Vec<Vec<f64>>,
+    /// E: the value of coefficient function c at sample s, row-major Ns × n_coef.
+    pub basis: Vec<f64>,
 }
 
 /// A scalar-input element seen by the constraint: input δ = a·u_local − gap,
@@ -49,6 +51,16 @@ pub struct ScalarIo {
     pub f: Vec<f64>,
     pub dfdz: Vec<f64>,
     pub dfdw: Vec<f64>,
+    /// Hyper-time samples of the input δ, the scalar force f and its slope
+    /// df/dδ (for the sample-based linearizations).
+    pub delta_s: Vec<f64>,
+    pub f_s: Vec<f64>,
+    pub slope_s: Vec<f64>,
+    /// d²f/dδ² samples by a central difference of the exact slope (for the
+    /// sensitivity of the time-averaged tangent).
+    pub curvature_s: Vec<f64>,
+    /// Whether the law depends on velocities.
+    pub uses_velocity: bool,
 }
 
 /// Residual and optionally Jacobian blocks.
@@ -90,7 +102,18 @@ impl<'a> HbProblem<'a> {
         );
         let harmonics = harmonic_set(p, nh);
         let n_coef = 2 * harmonics.len() - 1;
-        let aft = Aft::new(&harmonics, n_tau);
+        let mut aft = Aft::new(&harmonics, n_tau);
+        let ns = aft.n_samples();
+        let mut basis = vec![0.0; ns * n_coef];
+        let (mut unit, mut col) = (vec![0.0; n_coef], vec![0.0; ns]);
+        for c in 0..n_coef {
+            unit.fill(0.0);
+            unit[c] = 1.0;
+            aft.to_samples(&unit, &mut col);
+            for s in 0..ns {
+                basis[s * n_coef + c] = col[s];
+            }
+        }
         let mut dtau = Vec::new();
         for j in 0..p {
             let mut m = vec![0.0; n_coef * n_coef];
@@ -111,6 +134,7 @@ impl<'a> HbProblem<'a> {
             harmonics,
             aft,
             dtau,
+            basis,
             part,
             pos,
         }
@@ -354,6 +378,11 @@ impl<'a> HbProblem<'a> {
                 f: Vec::new(),
                 dfdz: Vec::new(),
                 dfdw: Vec::new(),
+                delta_s: Vec::new(),
+                f_s: Vec::new(),
+                slope_s: Vec::new(),
+                curvature_s: Vec::new(),
+                uses_velocity: uses_v,
             };
             if jacobian {
                 io.dfdz = vec![0.0; nc * m * nc];
@@ -420,6 +449,35 @@ impl<'a> HbProblem<'a> {
                 }
             }
             io.f = fcoef[lstar].iter().map(|x| x / sb[lstar]).collect();
+            let lin = (0..m).find(|&l| io.a[l] != 0.0).unwrap_or(0);
+            io.delta_s = (0..ns)
+                .map(|s| (0..m).map(|l| io.a[l] * us[l][s]).sum::<f64>() - io.gap)
+                .collect();
+            io.f_s = fs[lstar].iter().map(|x| x / sb[lstar]).collect();
+            io.slope_s = ku[lstar][lin]
+                .iter()
+                .map(|x| x / (sb[lstar] * io.a[lin]))
+                .collect();
+            if jacobian {
+                // Shift δ by ±h along a (δ changes by h when u moves by h·a/|a|²).
+                let a2: f64 = io.a.iter().map(|x| x * x).sum();
+                let dmax = io.delta_s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let h = 1e-6 * dmax.max(1e-12);
+                io.curvature_s = (0..ns)
+                    .map(|s| {
+                        let mut sl = [0.0; 2];
+                        for (k, sign) in [1.0, -1.0].iter().enumerate() {
+                            for l in 0..m {
+                                ul[l] = us[l][s] + sign * h * io.a[l] / a2;
+                                vl[l] = vs[l][s];
+                            }
+                            e.tangent(&ul, &vl, &mut fl, &mut dfdu, &mut dfdv);
+                            sl[k] = dfdu[lstar * m + lin] / (sb[lstar] * io.a[lin]);
+                        }
+                        (sl[0] - sl[1]) / (2.0 * h)
+                    })
+                    .collect();
+            }
             element_io.push(io);
             element_forces.push(fcoef);
         }
