@@ -80,15 +80,21 @@ struct Point {
     shapes: Vec<Vec<c64>>,
 }
 
+/// What stays fixed during a solve: the start (phase dofs), the scales of the
+/// residual rows and the linearization.
+struct Frame<'a> {
+    start: &'a Start,
+    r_scale: f64,
+    a_scale: f64,
+    lin: Linearization,
+}
+
 fn evaluate(
     prob: &mut HbProblem,
     x: &[f64],
-    start: &Start,
+    fr: &Frame,
     shapes: &[Vec<c64>],
-    r_scale: f64,
-    a_scale: f64,
     jac: bool,
-    lin: Linearization,
 ) -> Result<Point, ConstraintError> {
     let nz = prob.len();
     let p = prob.p;
@@ -98,7 +104,7 @@ fn evaluate(
     let m = nz + 2 * p;
     let mut f = vec![0.0; m];
     for i in 0..nz {
-        f[i] = ev.r[i] / r_scale;
+        f[i] = ev.r[i] / fr.r_scale;
     }
     let mut re = Vec::with_capacity(p);
     let mut new_shapes = Vec::with_capacity(p);
@@ -106,21 +112,21 @@ fn evaluate(
     if let (Some(j), Some(dz), Some(dw)) = (jm.as_mut(), ev.drdz.as_ref(), ev.drdw.as_ref()) {
         for r in 0..nz {
             for c in 0..nz {
-                j[(r, c)] = dz[(r, c)] / r_scale;
+                j[(r, c)] = dz[(r, c)] / fr.r_scale;
             }
             for c in 0..p {
-                j[(r, nz + c)] = dw[(r, c)] / r_scale;
+                j[(r, nz + c)] = dw[(r, c)] / fr.r_scale;
             }
         }
     }
     for jf in 0..p {
         let row = prob.fundamental_row(jf);
-        let idx = (2 * row) * n + start.phase_dofs[jf];
-        f[nz + jf] = z[idx] / a_scale;
+        let idx = (2 * row) * n + fr.start.phase_dofs[jf];
+        f[nz + jf] = z[idx] / fr.a_scale;
         if let Some(j) = jm.as_mut() {
-            j[(nz + jf, idx)] = 1.0 / a_scale;
+            j[(nz + jf, idx)] = 1.0 / fr.a_scale;
         }
-        let c = constraint(prob, &ev, z, omega, jf, &shapes[jf], lin)?;
+        let c = constraint(prob, &ev, z, omega, jf, &shapes[jf], fr.lin)?;
         f[nz + p + jf] = c.phi.re / omega[jf];
         if let Some(j) = jm.as_mut() {
             for (k, g) in c.grad_z.iter().enumerate() {
@@ -167,6 +173,12 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
             .fold(0.0f64, |m, v| m.max(v.abs()))
             .max(f64::MIN_POSITIVE)
     };
+    let frame = Frame {
+        start,
+        r_scale,
+        a_scale,
+        lin: opt.linearization,
+    };
     let mut shapes = start.shapes.clone();
     let mut history = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
@@ -184,16 +196,7 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
             diagnosis: why,
         }
     };
-    let mut pt = match evaluate(
-        prob,
-        &x,
-        start,
-        &shapes,
-        r_scale,
-        a_scale,
-        true,
-        opt.linearization,
-    ) {
+    let mut pt = match evaluate(prob, &x, &frame, &shapes, true) {
         Ok(p) => p,
         Err(e) => return fail(x, history, 0, e.to_string()),
     };
@@ -248,16 +251,7 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
                 lambda *= 4.0;
                 continue;
             }
-            match evaluate(
-                prob,
-                &trial,
-                start,
-                &shapes,
-                r_scale,
-                a_scale,
-                false,
-                opt.linearization,
-            ) {
+            match evaluate(prob, &trial, &frame, &shapes, false) {
                 Ok(tp) if norm(&tp.f) < cost0 => {
                     x = trial;
                     lambda = (lambda / 3.0).max(1e-12);
@@ -270,16 +264,7 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
         if !accepted {
             return fail(x, history, it + 1, "stalled: no step reduces the residual (initial amplitude too far, or Nh too small for this response)".into());
         }
-        pt = match evaluate(
-            prob,
-            &x,
-            start,
-            &shapes,
-            r_scale,
-            a_scale,
-            true,
-            opt.linearization,
-        ) {
+        pt = match evaluate(prob, &x, &frame, &shapes, true) {
             Ok(p) => p,
             Err(e) => return fail(x, history, it + 1, e.to_string()),
         };
