@@ -56,9 +56,11 @@ pub type CmdResult = Result<(), Failure>;
     name = "squeal",
     version,
     about = "Nonlinear vibration of squealing disc brakes: statics, complex eigenvalue analysis and GCHBM",
-    long_about = "squeal computes the sliding equilibrium of a friction-coupled structure (a disc brake, \
-                  or any reduced model in the squeal format), its complex eigenvalues versus the friction \
-                  coefficient μ with tracked modes and Hopf points.\n\n\
+    long_about = "squeal computes, for a friction-coupled structure (a disc brake, or any reduced model in \
+                  the squeal format): the sliding equilibrium; its complex eigenvalues versus the friction \
+                  coefficient μ with tracked modes and Hopf points; the nonlinear steady-state squeal \
+                  vibration by the Generalized Constrained Harmonic Balance Method; a time-integration \
+                  reference; and their comparison.\n\n\
                   Exit codes: 0 success, 1 I/O or internal failure, 2 bad input, 3 not converged."
 )]
 struct Cli {
