@@ -4,7 +4,7 @@
 //! scipy (`.ci/run` installs them).
 
 mod common;
-use common::run;
+use common::{run, squeal_cmd};
 
 use std::path::Path;
 use std::process::Command;
@@ -16,10 +16,10 @@ fn cross_check(example: &str, set: &[&str], grid: &str) {
     for s in set {
         args.extend(["--set", s]);
     }
-    run(Command::new(env!("CARGO_BIN_EXE_squeal")).args(&args));
+    run(squeal_cmd().args(&args));
     let model = d.join(format!("{example}.toml"));
     let json = d.join("stability.json");
-    run(Command::new(env!("CARGO_BIN_EXE_squeal")).args([
+    run(squeal_cmd().args([
         "stability",
         model.to_str().unwrap(),
         "--mu",

@@ -4,10 +4,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use serde::Deserialize;
-use squeal::comparison::{compare, hb_signals, hb_summary, Comparison};
+use squeal::comparison::{compare, hb_signals, Comparison};
 use squeal::harmonic_balance::Coefficients;
 use squeal::report::plot::{self, Color, Figure, LineStyle, Panel, Series};
 use squeal::report::spectra::psd_series;
+use squeal::steady_response::summarize;
 use squeal::steady_response::ResponseSummary;
 
 use super::integrate_cmd::Signals;
@@ -101,7 +102,9 @@ pub fn run(a: CompareArgs) -> CmdResult {
             a.time.display()
         );
     }
-    let hbs = hb_summary(&hb.coefficients, &hb.frequencies_hz);
+    // Synthesized once: for the summary and for the figures.
+    let hb_sig = hb_signals(&hb.coefficients, &hb.frequencies_hz, 200.0);
+    let hbs = summarize(&hb_sig.0, &hb_sig.1, hb_sig.2, 12);
     let all: Vec<usize> = (0..n).collect();
     let c = compare(
         &hbs,
@@ -115,7 +118,7 @@ pub fn run(a: CompareArgs) -> CmdResult {
     }
     write_result(a.json.as_deref(), a.out.as_deref(), "compare.json", &c)?;
     if let Some(dir) = &a.out {
-        figures(dir, &hb, &time.signals).map_err(Failure::io)?;
+        figures(dir, &hb, &hb_sig, &time.signals).map_err(Failure::io)?;
     }
     Ok(())
 }
@@ -144,8 +147,10 @@ fn print(c: &Comparison, dofs: &[usize]) {
     }
 }
 
-fn figures(dir: &Path, hb: &HbResult, s: &Signals) -> anyhow::Result<()> {
-    let (u, v, fs) = hb_signals(&hb.coefficients, &hb.frequencies_hz, 200.0);
+type Sampled = (Vec<Vec<f64>>, Vec<Vec<f64>>, f64);
+
+fn figures(dir: &Path, hb: &HbResult, hb_sig: &Sampled, s: &Signals) -> anyhow::Result<()> {
+    let (u, v, fs) = (&hb_sig.0, &hb_sig.1, hb_sig.2);
     for (i, &d) in s.dofs.iter().enumerate() {
         let mean_t = s.u[i].iter().sum::<f64>() / s.u[i].len().max(1) as f64;
         let mean_h = u[d].iter().sum::<f64>() / u[d].len().max(1) as f64;

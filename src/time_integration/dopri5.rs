@@ -89,6 +89,16 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// Component `i` of an absolute tolerance given per component or as one value
+/// for all (a free function: `step` holds the stage buffers borrowed).
+fn atol_at(atol: &[f64], i: usize) -> f64 {
+    if atol.len() == 1 {
+        atol[0]
+    } else {
+        atol[i]
+    }
+}
+
 /// The integrator state. Each [`Dopri5::step`] takes one accepted step; the
 /// dense output then covers [t_prev, t].
 #[derive(Clone, Debug)]
@@ -144,11 +154,7 @@ impl Dopri5 {
     }
 
     fn atol(&self, i: usize) -> f64 {
-        if self.opt.atol.len() == 1 {
-            self.opt.atol[0]
-        } else {
-            self.opt.atol[i]
-        }
+        atol_at(&self.opt.atol, i)
     }
 
     /// Error-weighted RMS norm.
@@ -249,11 +255,7 @@ impl Dopri5 {
             let mut s = 0.0;
             for i in 0..n {
                 let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                let sc = if self.opt.atol.len() == 1 {
-                    self.opt.atol[0]
-                } else {
-                    self.opt.atol[i]
-                } + self.opt.rtol * y[i].abs().max(yn[i].abs());
+                let sc = atol_at(&self.opt.atol, i) + self.opt.rtol * y[i].abs().max(yn[i].abs());
                 s += (e / sc).powi(2);
             }
             let err = (s / n as f64).sqrt();
