@@ -20,9 +20,13 @@
 // Index loops mirror the equations in the numerical kernels; iterator chains
 // over several arrays at once would hide them.
 #![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is the idiom that rejects NaN along with the non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod atomic_file;
 pub mod comparison;
+pub mod dense_eigen;
+pub mod fe;
 pub mod harmonic_balance;
 pub mod model;
 pub mod nonlinear;

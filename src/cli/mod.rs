@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 1 an I/O or internal failure, 2 bad input (usage,
 //! model files, options), 3 a solver that did not converge.
 
+mod build_cmd;
 mod compare_cmd;
 mod integrate_cmd;
 mod model_cmd;

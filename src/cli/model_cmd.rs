@@ -19,6 +19,12 @@ pub enum ModelCommand {
     Export(ExportArgs),
     /// Write a built-in example model (hoffmann, two-mode) as model files.
     Example(ExampleArgs),
+    /// Build the FE brake (disc + pad, 20-node hexahedra), reduce it by Craig–Bampton
+    /// and write the reduced model, the case and VTK files of the mesh and mode shapes.
+    /// Without CASE, the built-in paper case.
+    Build(super::build_cmd::BuildArgs),
+    /// Print (or write) the built-in brake case with every field and its default.
+    Case(super::build_cmd::CaseArgs),
 }
 
 #[derive(Args)]
@@ -58,6 +64,8 @@ pub struct ExampleArgs {
 pub fn run(cmd: ModelCommand) -> CmdResult {
     match cmd {
         ModelCommand::Info(a) => info(a),
+        ModelCommand::Build(a) => super::build_cmd::run(a),
+        ModelCommand::Case(a) => super::build_cmd::case(a),
         ModelCommand::Export(a) => {
             let model = a.source.load()?;
             let stem = a.name.unwrap_or_else(|| stem_of(&model));

@@ -18,11 +18,13 @@ pub struct ModelSource {
         conflicts_with = "example"
     )]
     pub model: Option<PathBuf>,
-    /// Use a built-in example instead of a file: hoffmann, two-mode.
+    /// Use a built-in example instead of a file: hoffmann, two-mode, or brake (the FE
+    /// brake of the built-in case, built and reduced in memory).
     #[arg(long, value_name = "NAME")]
     pub example: Option<String>,
     /// Override a parameter of the built-in example, e.g. --set k1=1.2e5 (repeatable;
-    /// hoffmann: m, k1, k2, k3, alpha1, alpha2 [deg], c, knl, load, mu).
+    /// hoffmann: m, k1, k2, k3, alpha1, alpha2 [deg], c, knl, load, mu; brake: any case
+    /// field, e.g. disc.thickness=0.012, see `squeal model case`).
     #[arg(long = "set", value_name = "KEY=VALUE", requires = "example")]
     pub set: Vec<String>,
 }
@@ -50,6 +52,10 @@ impl ModelSource {
 pub fn example(name: &str, set: &[String]) -> Result<Model, Failure> {
     let bad = |msg: String| Failure::bad_input(anyhow::anyhow!(msg));
     match name {
+        "brake" => {
+            let case = super::build_cmd::load_case(None, set)?;
+            Ok(super::build_cmd::build_case(&case, false)?.model)
+        }
         "hoffmann" => {
             let mut p = HoffmannParams::default();
             for kv in set {
@@ -84,7 +90,7 @@ pub fn example(name: &str, set: &[String]) -> Result<Model, Failure> {
             }
             examples::by_name(other).ok_or_else(|| {
                 bad(format!(
-                    "unknown example `{other}`: the built-in examples are {}",
+                    "unknown example `{other}`: the built-in examples are {}, brake",
                     examples::NAMES.join(", ")
                 ))
             })

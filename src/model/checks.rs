@@ -103,7 +103,7 @@ pub fn run(model: &Model) -> Vec<Check> {
         let ksym = Mat::from_fn(n, n, |i, j| {
             0.5 * (model.stiffness[(i, j)] + model.stiffness[(j, i)])
         });
-        if let Ok(ev) = ksym.self_adjoint_eigenvalues(Side::Lower) {
+        if let Some(ev) = crate::dense_eigen::symmetric_eigenvalues(ksym.as_ref()) {
             let max = ev.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
             let min = ev.first().copied().unwrap_or(0.0);
             let tol = 1e-10 * max;
