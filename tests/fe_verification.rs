@@ -203,3 +203,27 @@ fn annular_plate_matches_kirchhoff_with_mesh_convergence() {
         100.0 * last_err
     );
 }
+
+/// The dense reference solver on an FE pencil with entries ~1e11 (where faer's
+/// unscaled symmetric eigensolver returned a spurious negative eigenvalue)
+/// against an independent path: the non-symmetric eigenvalues of M⁻¹K.
+#[test]
+fn dense_reference_survives_fe_scaling() {
+    use faer::linalg::solvers::Solve;
+    let mut c = cantilever(0.8, 0.02, 0.02, 24, 1);
+    c.material.poisson = 0.0;
+    let a = assemble(&c).unwrap();
+    let (k, m) = (a.stiffness.to_dense(), a.mass.to_dense());
+    let sym = squeal::fe::sparse_eigen::dense_reference(k.as_ref(), m.as_ref()).unwrap();
+    let e = m.partial_piv_lu().solve(&k).eigen().unwrap();
+    let mut gen: Vec<f64> = (0..k.nrows()).map(|i| e.S()[i].re).collect();
+    gen.sort_by(f64::total_cmp);
+    for i in 0..6 {
+        assert!(
+            (sym[i] - gen[i]).abs() < 1e-6 * gen[i],
+            "eigenvalue {i}: {} vs {}",
+            sym[i],
+            gen[i]
+        );
+    }
+}

@@ -539,7 +539,7 @@ fn ritz_pairs(
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
     use faer::linalg::solvers::DenseSolveCore;
 
@@ -634,9 +634,11 @@ pub(crate) mod tests {
         assert_eq!(res.eigenvalues.len(), count);
         assert_eq!(res.vectors.ncols(), count);
         let want = nearest(&dense, sigma, count);
+        let mut max_rel = 0.0f64;
         for (got, want) in res.eigenvalues.iter().zip(&want) {
             let rel = (got - want).norm() / want.norm();
             assert!(rel < 1e-9, "λ = {got} vs dense {want}: rel {rel:e}");
+            max_rel = max_rel.max(rel);
         }
         for (j, r) in res.residuals.iter().enumerate() {
             assert!(*r < 1e-9, "residual {j}: {r:e}");
@@ -659,7 +661,7 @@ pub(crate) mod tests {
         let n_unstable = res.eigenvalues.iter().filter(|l| l.re > 0.0).count();
         eprintln!(
             "σ = {sigma:.1}, most unstable {most:.4}, {n_unstable} unstable of {count}; \
-             max residual {:e}",
+             max |Δλ|/|λ| vs dense {max_rel:e}, max residual {:e}",
             res.residuals.iter().copied().fold(0.0, f64::max)
         );
     }
@@ -740,7 +742,11 @@ pub(crate) mod tests {
         let got_max = res.eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
         let want_max = want.iter().map(|l| l.norm()).fold(0.0, f64::max);
         assert!((got_max - want_max).abs() < 1e-9 * want_max);
-        assert!(res.residuals.iter().all(|&r| r < 1e-9), "{:?}", res.residuals);
+        assert!(
+            res.residuals.iter().all(|&r| r < CONVERGENCE_TOL),
+            "{:?}",
+            res.residuals
+        );
     }
 
     #[test]
@@ -766,7 +772,7 @@ pub(crate) mod tests {
         assert_eq!(all.eigenvalues.len(), 20);
     }
 
-    pub(crate) type Triple = (
+    type Triple = (
         SparseColMat<usize, f64>,
         SparseColMat<usize, f64>,
         SparseColMat<usize, f64>,
@@ -776,7 +782,7 @@ pub(crate) mod tests {
     /// bricks, ~81 entries per row), lumped mass, grounded bottom face, Rayleigh
     /// damping, and friction on the top (contact) face: `K[x_p][z_p] += μ k_c`.
     /// `periodic_x` closes the lattice in x (an annulus, i.e. disc-like).
-    pub(crate) fn grid_model(nx: usize, ny: usize, nz: usize, periodic_x: bool) -> Triple {
+    fn grid_model(nx: usize, ny: usize, nz: usize, periodic_x: bool) -> Triple {
         let node = |i: usize, j: usize, l: usize| (l * ny + j) * nx + i;
         let n = 3 * nx * ny * nz;
         let ks = 1.0e8;

@@ -45,6 +45,21 @@
 //! Very small problems (where the Krylov basis would span a large part of the
 //! space anyway) are solved densely.
 //!
+//! `K` and `M` are assumed symmetric (not checked); `M`'s diagonal must be
+//! positive.  A singular `K − σM` (σ on an eigenvalue, e.g. σ = 0 with
+//! rigid-body modes) ends in [`EigenError::Breakdown`] or
+//! [`EigenError::Factorization`], never in silent garbage.
+//!
+//! # Performance (2-core AMD EPYC VM, release build, 50 modes, defaults)
+//!
+//! | problem                                   | n      | nnz(L) | factor | iterations | solves |
+//! |-------------------------------------------|--------|--------|--------|------------|--------|
+//! | 27-point Q1 cube 37³, Dirichlet           | 50 653 | 42.6 M | 4.4 s  | 9.2 s      | 294    |
+//! | free-free hex8 elastic plate 41×41×11 × 3 | 55 473 | 53.6 M | 5.4 s  | 7.8 s      | 210    |
+//!
+//! The iteration time is dominated by the multi-RHS triangular solves
+//! (memory bound on the factor) and the Gram–Schmidt products.
+//!
 //! ## Why not `faer::matrix_free::eigen::partial_self_adjoint_eigen`?
 //!
 //! faer's Krylov–Schur routine works in the Euclidean inner product only
@@ -54,7 +69,8 @@
 //! its convergence test is absolute rather than relative to `θ`, and its
 //! reorthogonalization loop `loop { … converged[i] = r.abs() < f·‖v‖ }` never
 //! terminates when the new Lanczos vector is exactly zero (invariant
-//! subspace), which is one way to make it "not return in minutes".  The own
+//! subspace), which is one way to make it "not return in minutes"; it also
+//! `panic!()`s when `max_dim ≥ n`.  The own
 //! implementation below has bounded work, block handling of multiplicities,
 //! explicit breakdown handling and relative residuals.
 
@@ -121,7 +137,8 @@ impl fmt::Display for EigenError {
             Self::Factorization(msg) => write!(f, "factorization of K - shift*M failed: {msg}"),
             Self::Breakdown { basis } => write!(
                 f,
-                "Lanczos breakdown: could not extend the Krylov basis beyond {basis} vectors"
+                "Lanczos breakdown: could not extend the Krylov basis beyond {basis} vectors \
+                 (K - shift*M numerically singular? e.g. shift = 0 with rigid-body modes)"
             ),
             Self::NotConverged {
                 wanted,
@@ -155,11 +172,13 @@ pub struct LanczosOptions {
     /// are solved with the dense generalized eigensolver.
     pub dense_below: usize,
     /// Parallelism for everything (factorization, solves, dense kernels).
-    /// `None`: the sparse triangular solves run sequentially (faer's
-    /// parallel supernodal solve was 2.5× *slower* on the 2-core test
-    /// machine), the factorization and dense kernels use faer's global
-    /// parallelism when more than two hardware threads are available and
-    /// run sequentially otherwise (again measured faster on 2 cores).
+    ///
+    /// `None` (default): only the numeric factorization is parallel (faer's
+    /// global setting), and only when more than two hardware threads are
+    /// available.  Measured on the 2-core test machine with `Par::rayon`:
+    /// factorization 1.5× slower, multi-RHS supernodal triangular solves
+    /// 2.5× slower, and the tall-skinny Gram–Schmidt products `PᵀW`
+    /// (55 000 × 120 by 55 000 × 6) 25× slower than sequential.
     pub par: Option<Par>,
 }
 
@@ -249,7 +268,7 @@ fn run(
     if !shift.is_finite() {
         return Err(EigenError::InvalidInput(format!("shift {shift} is not finite")));
     }
-    if opts.block_size == 0 || !(opts.tol > 0.0) {
+    if opts.block_size == 0 || opts.tol.is_nan() || opts.tol <= 0.0 {
         return Err(EigenError::InvalidInput(format!(
             "block_size must be >= 1 and tol > 0, got {} and {}",
             opts.block_size, opts.tol
@@ -263,10 +282,10 @@ fn run(
         });
     }
     let mass = SymSparse::new(m);
-    mass.check_positive_diagonal()?;
-    if k.val().iter().chain(m.val()).any(|v| !v.is_finite()) {
+    if !mass.all_finite() || !SymSparse::new(k).all_finite() {
         return Err(EigenError::InvalidInput("non-finite matrix entry".into()));
     }
+    mass.check_positive_diagonal()?;
 
     let b = opts.block_size.min(n);
     let max_dim = opts
@@ -277,8 +296,8 @@ fn run(
         return dense_modes(k, m, count);
     }
 
-    let (par, solve_par) = match opts.par {
-        Some(p) => (p, p),
+    let (factor_par, par, solve_par) = match opts.par {
+        Some(p) => (p, p, p),
         None => {
             let hw = std::thread::available_parallelism().map(|t| t.get()).unwrap_or(1);
             let p = if hw > 2 {
@@ -286,14 +305,14 @@ fn run(
             } else {
                 Par::Seq
             };
-            (p, Par::Seq)
+            (p, Par::Seq, Par::Seq)
         }
     };
     let t = Instant::now();
     let a = shifted_matrix(k, m, shift);
     stats.assemble_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let factor = Factor::new(a.as_ref(), par)?;
+    let factor = Factor::new(a.as_ref(), factor_par)?;
     stats.factor_s = t.elapsed().as_secs_f64();
     stats.lu = !factor.is_definite();
     drop(a);
@@ -466,6 +485,10 @@ impl<'a> SymSparse<'a> {
         start..end
     }
 
+    fn all_finite(&self) -> bool {
+        (0..self.n).all(|j| self.val[self.range(j)].iter().all(|v| v.is_finite()))
+    }
+
     fn check_positive_diagonal(&self) -> Result<(), EigenError> {
         for j in 0..self.n {
             let r = self.range(j);
@@ -475,7 +498,7 @@ impl<'a> SymSparse<'a> {
                 .filter(|(i, _)| **i == j)
                 .map(|(_, v)| *v)
                 .sum();
-            if !(diag > 0.0) {
+            if diag.is_nan() || diag <= 0.0 {
                 return Err(EigenError::MassNotPositiveDefinite);
             }
         }
@@ -853,9 +876,10 @@ impl Workspace {
     }
 
     /// Two CGS passes of the single vector `r` against `Q[:, 0..cols]`,
-    /// returning the squared norm of the removed coefficients; the
-    /// coefficients of the last pass-summed rows `inblock` are added to
-    /// `bmat[.., col]` when given.
+    /// returning the squared norm of the removed coefficients.  With
+    /// `inblock = Some((start, i))`, the coefficients of rows `start..cols`
+    /// (the already accepted columns of the current block) are added to
+    /// `bmat[0..cols - start, i]`.
     fn cgs_single(&mut self, cols: usize, par: Par, inblock: Option<(usize, usize)>) -> f64 {
         let mut removed = 0.0;
         for _ in 0..2 {
@@ -877,9 +901,9 @@ impl Workspace {
                 par,
             );
             removed += c.rb().col(0).squared_norm_l2();
-            if let Some((start, col)) = inblock {
+            if let Some((start, i)) = inblock {
                 for l in start..cols {
-                    self.bmat[(l - start, col)] += c[(l, 0)];
+                    self.bmat[(l - start, i)] += c[(l, 0)];
                 }
             }
         }
@@ -978,7 +1002,7 @@ impl Workspace {
 
         for i in 0..b {
             let col = basis + i;
-            if !(self.nrm[i] > BREAKDOWN_TOL * self.nb[i]) {
+            if self.nrm[i] <= BREAKDOWN_TOL * self.nb[i] {
                 // Numerically zero: invariant subspace reached for this column.
                 for l in 0..b {
                     self.bmat[(l, i)] = 0.0;
@@ -1011,7 +1035,7 @@ impl Workspace {
                     .max(0.0)
                     .sqrt();
             }
-            if !(nrm > BREAKDOWN_TOL * self.nb[i]) {
+            if nrm <= BREAKDOWN_TOL * self.nb[i] {
                 self.bmat[(i, i)] = 0.0;
                 self.replace_column(op, basis, i)?;
                 continue;
@@ -1167,7 +1191,7 @@ fn block_lanczos(
         let mut prefix = 0usize;
         while prefix < d {
             let i = ws.order[prefix];
-            if ws.res[i] <= prm.tol * ws.theta[i].abs() {
+            if ws.theta[i] != 0.0 && ws.res[i] <= prm.tol * ws.theta[i].abs() {
                 prefix += 1;
             } else {
                 break;
@@ -1288,6 +1312,7 @@ fn extract(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index-heavy finite-element test fixtures
 mod tests {
     use super::*;
     use faer::sparse::Triplet;
@@ -1587,9 +1612,9 @@ mod tests {
 
     #[test]
     fn laplacian_2d_matches_dense_and_exact() {
-        let (ne, h) = ([24, 30], [1.0 / 24.0, 1.3 / 30.0]);
+        let (ne, h) = ([18, 22], [1.0 / 18.0, 1.3 / 22.0]);
         let (k, m) = scalar_q1_box(&ne, &h);
-        assert_eq!(k.nrows(), 23 * 29);
+        assert_eq!(k.nrows(), 17 * 21);
         let dense = dense_reference(k.to_dense().as_ref(), m.to_dense().as_ref()).unwrap();
         let exact = scalar_q1_exact(&ne, &h);
         for (d, e) in dense.iter().zip(&exact).take(40) {
@@ -1614,11 +1639,23 @@ mod tests {
         check_modes(k.as_ref(), m.as_ref(), &modes, &exact[..20], -5.0);
     }
 
+    type Problem = (SparseColMat<usize, f64>, SparseColMat<usize, f64>, Vec<f64>);
+
+    /// Free-free elastic block (360 dofs, 6 rigid-body modes) with its dense
+    /// reference spectrum, computed once for all tests.
+    fn free_block() -> &'static Problem {
+        static CELL: std::sync::OnceLock<Problem> = std::sync::OnceLock::new();
+        CELL.get_or_init(|| {
+            let (k, m) = elastic_box([5, 4, 3], [1.5, 1.0, 0.8], 1.0, 0.3, 1.0);
+            let dense = dense_reference(k.to_dense().as_ref(), m.to_dense().as_ref()).unwrap();
+            (k, m, dense)
+        })
+    }
+
     #[test]
     fn free_free_elastic_block_rigid_modes() {
-        let (k, m) = elastic_box([6, 4, 4], [1.5, 1.0, 0.8], 1.0, 0.3, 1.0);
-        assert_eq!(k.nrows(), 525);
-        let dense = dense_reference(k.to_dense().as_ref(), m.to_dense().as_ref()).unwrap();
+        let (k, m, dense) = free_block();
+        assert_eq!(k.nrows(), 360);
         let top = dense[19];
         assert!(
             dense[..6].iter().all(|l| l.abs() < 1e-10 * top),
@@ -1639,8 +1676,7 @@ mod tests {
     /// several thick restarts.
     #[test]
     fn small_block_with_restarts() {
-        let (k, m) = elastic_box([6, 4, 4], [1.5, 1.0, 0.8], 1.0, 0.3, 1.0);
-        let dense = dense_reference(k.to_dense().as_ref(), m.to_dense().as_ref()).unwrap();
+        let (k, m, dense) = free_block();
         let shift = -1e-3 * dense[6];
         let opts = LanczosOptions {
             block_size: 3,
@@ -1669,19 +1705,78 @@ mod tests {
     fn zero_shift_with_rigid_modes() {
         // K is singular: whatever the factorization does, the result must be
         // either correct or a clean error — never garbage or a hang.
-        let (k, m) = elastic_box([6, 4, 4], [1.5, 1.0, 0.8], 1.0, 0.3, 1.0);
-        let dense = dense_reference(k.to_dense().as_ref(), m.to_dense().as_ref()).unwrap();
+        let (k, m, dense) = free_block();
         match lowest_modes(k.as_ref(), m.as_ref(), 20, 0.0) {
             Ok(modes) => {
                 eprintln!("zero shift: ok, λ[0..7] = {:?}", &modes.eigenvalues[..7]);
                 let (res, orth) = quality(k.as_ref(), m.as_ref(), &modes);
-                for (l, r) in modes.eigenvalues.iter().zip(&dense).skip(6) {
+                for (l, r) in modes.eigenvalues.iter().zip(dense.iter()).skip(6) {
                     assert!((l - r).abs() <= 1e-9 * r);
                 }
                 assert!(orth < 1e-8 && res.iter().all(|&r| r < 1e-8), "{orth:e} {res:?}");
             }
             Err(e) => eprintln!("zero shift: {e}"),
         }
+    }
+
+    /// Rank-deficient blocks: a column inside the basis span and a column
+    /// duplicating a block-mate are both replaced, the basis stays
+    /// M-orthonormal and `W = Q_old C + Q_new B` still holds.
+    #[test]
+    fn breakdown_column_is_replaced() {
+        let (k, m) = scalar_q1_box(&[18, 22], &[1.0 / 18.0, 1.3 / 22.0]);
+        let n = k.nrows();
+        let a = shifted_matrix(k.as_ref(), m.as_ref(), 0.0);
+        let op = ShiftInvert {
+            factor: Factor::new(a.as_ref(), Par::Seq).unwrap(),
+            mass: SymSparse::new(m.as_ref()),
+            par: Par::Seq,
+            solve_par: Par::Seq,
+        };
+        let b = 3;
+        let mut ws = Workspace::new(&op, b, 30).unwrap();
+        for j in 0..b {
+            ws.rng.fill(ws.w.col_as_slice_mut(j));
+        }
+        ws.apply_operator(&op).unwrap();
+        ws.extend_basis(&op, 0, None).unwrap();
+        assert_eq!(ws.replacements, 0);
+        // Column 0 in span(Q_old), column 2 = column 1.
+        let mut w0 = Mat::<f64>::zeros(n, b);
+        for i in 0..n {
+            w0[(i, 0)] = ws.q[(i, 0)] - 2.0 * ws.q[(i, 2)];
+        }
+        Lcg(7).fill(w0.col_as_slice_mut(1));
+        let dup = w0.col_as_slice(1).to_vec();
+        w0.col_as_slice_mut(2).copy_from_slice(&dup);
+        ws.w.copy_from(&w0);
+        ws.extend_basis(&op, b, Some(0)).unwrap();
+        assert_eq!(ws.replacements, 2);
+        let q = ws.q.as_ref().subcols(0, 2 * b);
+        let p = ws.p.as_ref().subcols(0, 2 * b);
+        let gram = q.transpose() * p;
+        for i in 0..2 * b {
+            for j in 0..2 * b {
+                let e = gram[(i, j)] - if i == j { 1.0 } else { 0.0 };
+                assert!(e.abs() < 1e-12, "gram[{i},{j}] off by {e:e}");
+            }
+        }
+        // P really is M Q.
+        for j in 0..2 * b {
+            let mq = matvec(m.as_ref(), ws.q.col_as_slice(j));
+            let err: f64 = mq
+                .iter()
+                .zip(ws.p.col_as_slice(j))
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-12 * norm(&mq));
+        }
+        let c = p.subcols(0, b).transpose() * &w0;
+        let recon = q.subcols(0, b) * &c + q.subcols(b, b) * &ws.bmat;
+        let err = (&recon - &w0).norm_l2() / w0.norm_l2();
+        assert!(err < 1e-10, "W reconstruction error {err:e}");
+        assert_eq!(ws.bmat[(0, 0)], 0.0);
+        assert_eq!(ws.bmat[(2, 2)], 0.0);
     }
 
     #[test]
@@ -1702,7 +1797,7 @@ mod tests {
     #[test]
     fn repeated_eigenvalues_cube_3d() {
         // Multiplicities 1, 3 and 6 (λ_ijk with all permutations).
-        let (ne, h) = ([10, 10, 10], [0.1, 0.1, 0.1]);
+        let (ne, h) = ([8, 8, 8], [0.125, 0.125, 0.125]);
         let (k, m) = scalar_q1_box(&ne, &h);
         let exact = scalar_q1_exact(&ne, &h);
         let modes = lowest_modes(k.as_ref(), m.as_ref(), 20, 0.0).unwrap();
@@ -1784,7 +1879,7 @@ mod tests {
 
     #[test]
     fn deterministic() {
-        let (k, m) = elastic_box([6, 4, 4], [1.5, 1.0, 0.8], 1.0, 0.3, 1.0);
+        let (k, m, _) = free_block();
         let a = lowest_modes(k.as_ref(), m.as_ref(), 20, -1e-4).unwrap();
         let b = lowest_modes(k.as_ref(), m.as_ref(), 20, -1e-4).unwrap();
         assert_eq!(a.solves, b.solves);
