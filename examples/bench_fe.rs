@@ -1,5 +1,5 @@
 //! FE benchmarks (issue #3): building the default brake model, and the sparse
-//! eigensolver on a ≈ 50 000-dof disc. Run with
+//! eigensolver on an 86 400-dof disc. Run with
 //!
 //!     cargo run --release --example bench_fe
 //!
@@ -29,7 +29,7 @@ fn main() {
         println!("  {step:<16} {s:8.3} s  ({:4.1} %)", 100.0 * s / total);
     }
 
-    // A refined disc: clamped annulus with ≈ 50 000 free dofs, 50 modes.
+    // A refined disc: clamped annulus, 20 × 96 × 3 hex20 (86 400 free dofs), 50 modes.
     let d = &case.disc;
     let block = Block {
         u: uniform(d.inner_radius, d.outer_radius, 20),

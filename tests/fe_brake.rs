@@ -176,3 +176,41 @@ fn reduced_cea_matches_the_unreduced_coupled_model() {
         );
     }
 }
+
+/// The built-in case (the README's main job) keeps the calibrated pattern of
+/// docs/fe-model.md: 158 dofs, 54 nonlinear; two Hopf points below μ = 0.3 (a
+/// pad-dominated pair near 1290 Hz, then the disc's 2-nodal-diameter pair near
+/// 856 Hz), and two unstable modes at μ = 1.
+#[test]
+fn built_in_case_keeps_its_calibrated_coalescence_pattern() {
+    use squeal::stability::sweep::{sweep, Crossing, SweepOptions};
+    let b = build(&BrakeCase::default(), &mut |_| {}).unwrap();
+    assert_eq!(b.model.dofs(), 158);
+    assert_eq!(b.model.nonlinear_dof_list().len(), 54);
+    let mu: Vec<f64> = (0..=20).map(|i| i as f64 * 0.05).collect();
+    let r = sweep(&b.model, &SweepOptions::new(mu), &mut |_, _| {}).unwrap();
+    for h in &r.hopf {
+        println!(
+            "{:?} μ = {:.4} f = {:.1} Hz mode {}",
+            h.kind, h.mu, h.frequency_hz, h.mode
+        );
+    }
+    let onsets: Vec<_> = r.hopf.iter().filter(|h| h.kind == Crossing::Onset).collect();
+    assert!(onsets.len() >= 2, "{:?}", r.hopf);
+    let (h1, h2) = (onsets[0], onsets[1]);
+    // Documented values (docs/fe-model.md): 0.228 @ 1290.6 Hz and 0.236 @ 856.3 Hz.
+    assert!(
+        (h1.mu - 0.228).abs() < 0.01 && (h1.frequency_hz - 1290.6).abs() < 0.01 * 1290.6,
+        "{h1:?}"
+    );
+    assert!(
+        (h2.mu - 0.236).abs() < 0.01 && (h2.frequency_hz - 856.3).abs() < 0.01 * 856.3,
+        "{h2:?}"
+    );
+    let last = r
+        .modes
+        .iter()
+        .filter(|m| m.real_part.last().is_some_and(|&re| re > 0.0))
+        .count();
+    assert_eq!(last, 2, "unstable modes at μ = 1");
+}
