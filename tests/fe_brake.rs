@@ -157,9 +157,34 @@ fn reduced_cea_matches_the_unreduced_coupled_model() {
     );
     let [m, d, kt] = full_coupled(&b, &s.tangent);
     println!("full coupled model: {} dofs", m.nrows());
-    for sr in unstable {
+    let unstable_shapes: Vec<Vec<c64>> =
+        spec.modes.iter().filter(|m| m.s.re > 0.0).map(|m| m.shape.clone()).collect();
+    for (sr, shape) in unstable.into_iter().zip(unstable_shapes) {
         let full = eigenvalues_near(m.as_ref(), d.as_ref(), kt.as_ref(), sr, 4).unwrap();
         let sf = full.eigenvalues[0];
+        // Recovery: the reduced mode expanded to every FE dof (u = T q) is the full
+        // model's mode (MAC ≈ 1).
+        let re: Vec<f64> = shape.iter().map(|c| c.re).collect();
+        let im: Vec<f64> = shape.iter().map(|c| c.im).collect();
+        let mut expanded = Vec::new();
+        for c in [&b.pad, &b.disc] {
+            let r = c.reduction.size();
+            let (xr, xi) = (
+                c.reduction.expand(&re[c.offset..c.offset + r]),
+                c.reduction.expand(&im[c.offset..c.offset + r]),
+            );
+            expanded.extend(xr.iter().zip(&xi).map(|(&a, &b)| c64::new(a, b)));
+        }
+        let (mut dot, mut nf, mut ne) = (c64::new(0.0, 0.0), 0.0, 0.0);
+        for (i, e) in expanded.iter().enumerate() {
+            let f = full.vectors[(i, 0)];
+            dot += f.conj() * e;
+            nf += f.norm_sqr();
+            ne += e.norm_sqr();
+        }
+        let mac = dot.norm_sqr() / (nf * ne);
+        println!("  MAC(expanded reduced mode, full mode) = {mac:.8}");
+        assert!(mac > 0.999, "recovered shape differs from the full model's: MAC {mac}");
         let rel = (sf - sr).norm() / sr.norm();
         println!(
             "unstable mode: reduced {:.3} Hz Re {:+.3}/s, full {:.3} Hz Re {:+.3}/s, |Δs|/|s| = {:.2e}",
