@@ -157,8 +157,12 @@ fn reduced_cea_matches_the_unreduced_coupled_model() {
     );
     let [m, d, kt] = full_coupled(&b, &s.tangent);
     println!("full coupled model: {} dofs", m.nrows());
-    let unstable_shapes: Vec<Vec<c64>> =
-        spec.modes.iter().filter(|m| m.s.re > 0.0).map(|m| m.shape.clone()).collect();
+    let unstable_shapes: Vec<Vec<c64>> = spec
+        .modes
+        .iter()
+        .filter(|m| m.s.re > 0.0)
+        .map(|m| m.shape.clone())
+        .collect();
     for (sr, shape) in unstable.into_iter().zip(unstable_shapes) {
         let full = eigenvalues_near(m.as_ref(), d.as_ref(), kt.as_ref(), sr, 4).unwrap();
         let sf = full.eigenvalues[0];
@@ -184,7 +188,10 @@ fn reduced_cea_matches_the_unreduced_coupled_model() {
         }
         let mac = dot.norm_sqr() / (nf * ne);
         println!("  MAC(expanded reduced mode, full mode) = {mac:.8}");
-        assert!(mac > 0.999, "recovered shape differs from the full model's: MAC {mac}");
+        assert!(
+            mac > 0.999,
+            "recovered shape differs from the full model's: MAC {mac}"
+        );
         let rel = (sf - sr).norm() / sr.norm();
         println!(
             "unstable mode: reduced {:.3} Hz Re {:+.3}/s, full {:.3} Hz Re {:+.3}/s, |Δs|/|s| = {:.2e}",

@@ -93,11 +93,13 @@ fn grids(case: &BrakeCase) -> Grids {
     let pad_t = uniform(t0, t0 + arc, m.pad_tangential);
     let pad = Block {
         u: pad_r.clone(),
-        v: pad_t.clone(),
+        v: pad_t,
         w: uniform(-p.thickness, 0.0, m.pad_thickness),
         periodic_v: false,
     };
-    let dr = (p.outer_radius - p.inner_radius) / m.pad_radial as f64;
+    // The disc has its own (coarser or equal) grid under the pad; it only has to
+    // pass through the contact nodes.
+    let dr = (p.outer_radius - p.inner_radius) / m.disc_radial_under_pad as f64;
     let mut disc_r = Vec::new();
     let tiny = 1e-9;
     if p.inner_radius - d.inner_radius > tiny {
@@ -105,15 +107,15 @@ fn grids(case: &BrakeCase) -> Grids {
         disc_r.extend(uniform(d.inner_radius, p.inner_radius, n).into_iter().take(n));
     }
     let disc_r_offset = disc_r.len();
-    disc_r.extend(&pad_r);
+    disc_r.extend(uniform(p.inner_radius, p.outer_radius, m.disc_radial_under_pad));
     if d.outer_radius - p.outer_radius > tiny {
         let n = ((d.outer_radius - p.outer_radius) / dr).ceil().max(1.0) as usize;
         disc_r.extend(uniform(p.outer_radius, d.outer_radius, n).into_iter().skip(1));
     }
-    let dt = arc / m.pad_tangential as f64 * m.disc_angular_coarsening;
+    let dt = arc / m.disc_tangential_under_pad as f64 * m.disc_angular_coarsening;
     let rest = 2.0 * PI - arc;
     let n_rest = (rest / dt).ceil().max(2.0) as usize;
-    let mut disc_t = pad_t;
+    let mut disc_t = uniform(t0, t0 + arc, m.disc_tangential_under_pad);
     disc_t.extend(uniform(t0 + arc, t0 + 2.0 * PI, n_rest).into_iter().skip(1));
     let disc = Block {
         u: disc_r,
@@ -160,7 +162,8 @@ pub fn build(case: &BrakeCase, progress: &mut dyn FnMut(&str)) -> Result<BrakeBu
         for &b in &p.contact_fractions {
             let (ir, it) = (fr(a, m.pad_radial), fr(b, m.pad_tangential));
             let pn = pad_mesh.node_on_lines(ir, it, m.pad_thickness);
-            let dn = disc_mesh.node_on_lines(g.disc_r_offset + ir, it, 0);
+            let (jr, jt) = (fr(a, m.disc_radial_under_pad), fr(b, m.disc_tangential_under_pad));
+            let dn = disc_mesh.node_on_lines(g.disc_r_offset + jr, jt, 0);
             match (pn, dn) {
                 (Some(pn), Some(dn)) => contact_nodes.push((pn, dn)),
                 _ => {

@@ -90,8 +90,9 @@ pub struct Rayleigh {
     pub beta: f64,
 }
 
-/// Mesh densities. The pad grid is uniform; the disc grid matches it under the
-/// pad and is graded to about the same size elsewhere.
+/// Mesh densities. The pad and the disc under it have uniform grids of their own
+/// that share the nine contact nodes; the disc is graded to about the same size
+/// elsewhere.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshDensity {
@@ -101,8 +102,13 @@ pub struct MeshDensity {
     pub pad_tangential: usize,
     pub pad_thickness: usize,
     pub disc_thickness: usize,
-    /// Disc elements around the circumference outside the pad arc scale with the
-    /// pad's angular element size times this factor (1 = same size).
+    /// Disc elements under the pad along the radius and the arc (the contact
+    /// fractions must fall on their grid lines; the disc grid is graded to the
+    /// same radial size elsewhere).
+    pub disc_radial_under_pad: usize,
+    pub disc_tangential_under_pad: usize,
+    /// Disc elements around the circumference outside the pad arc have the disc's
+    /// angular element size under the pad times this factor (1 = same size).
     pub disc_angular_coarsening: f64,
 }
 
@@ -189,6 +195,8 @@ impl Default for MeshDensity {
             pad_tangential: 6,
             pad_thickness: 2,
             disc_thickness: 2,
+            disc_radial_under_pad: 6,
+            disc_tangential_under_pad: 6,
             disc_angular_coarsening: 1.0,
         }
     }
@@ -312,6 +320,8 @@ impl BrakeCase {
             ("mesh.pad_tangential", m.pad_tangential),
             ("mesh.pad_thickness", m.pad_thickness),
             ("mesh.disc_thickness", m.disc_thickness),
+            ("mesh.disc_radial_under_pad", m.disc_radial_under_pad),
+            ("mesh.disc_tangential_under_pad", m.disc_tangential_under_pad),
         ] {
             if v == 0 || v > 200 {
                 return Err(err(f, format!("{v} elements: use 1 to 200")));
@@ -321,10 +331,16 @@ impl BrakeCase {
             ("pad.contact_fractions", &p.contact_fractions[..]),
             ("pad.load_fractions", &p.load_fractions[..]),
         ] {
-            for (field, n) in [
+            let mut grids = vec![
                 ("mesh.pad_radial", m.pad_radial),
                 ("mesh.pad_tangential", m.pad_tangential),
-            ] {
+            ];
+            if f == "pad.contact_fractions" {
+                // The disc's grid under the pad must carry the contact nodes too.
+                grids.push(("mesh.disc_radial_under_pad", m.disc_radial_under_pad));
+                grids.push(("mesh.disc_tangential_under_pad", m.disc_tangential_under_pad));
+            }
+            for (field, n) in grids {
                 for &x in fr {
                     let g = x * n as f64;
                     if !(x > 0.0 && x < 1.0) || (g - g.round()).abs() > 1e-9 {
