@@ -246,3 +246,26 @@ fn built_in_case_keeps_its_calibrated_coalescence_pattern() {
         .count();
     assert_eq!(last, 2, "unstable modes at μ = 1");
 }
+
+/// A pad finer than the disc under it: the nine contact node pairs still coincide
+/// and the reduced model keeps its size.
+#[test]
+fn pad_and_disc_grids_are_independent_but_share_the_contacts() {
+    let case = BrakeCase::parse(
+        "",
+        &[
+            "mesh.pad_radial=12".into(),
+            "mesh.pad_tangential=12".into(),
+            "mesh.pad_thickness=1".into(),
+            "mesh.disc_thickness=1".into(),
+        ],
+    )
+    .unwrap();
+    let b = build(&case, &mut |_| {}).unwrap();
+    assert_eq!(b.model.dofs(), 158);
+    assert_eq!(b.pad.component.mesh.elements.len(), 144);
+    for &(p, d) in &b.contact_nodes {
+        let (x, y) = (b.pad.component.mesh.nodes[p], b.disc.component.mesh.nodes[d]);
+        assert!((0..3).all(|i| (x[i] - y[i]).abs() < 1e-12), "{x:?} vs {y:?}");
+    }
+}

@@ -481,6 +481,9 @@ mod tests {
         assert_eq!(e.field, "disc.outer_radius");
         let e = BrakeCase::parse("[disc]\nouter_radius = 0.1\n", &[]).unwrap_err();
         assert_eq!(e.field, "pad.outer_radius");
+        let e = BrakeCase::parse("", &["mesh.disc_radial_under_pad=4".into()]).unwrap_err();
+        assert_eq!(e.field, "pad.contact_fractions");
+        assert!(e.message.contains("mesh.disc_radial_under_pad"), "{e}");
         let e = BrakeCase::parse("[disc]\nwidth = 1.0\n", &[]).unwrap_err();
         assert!(e.message.contains("width"), "{e}");
     }
