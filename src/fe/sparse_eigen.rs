@@ -380,33 +380,15 @@ fn dense_generalized(
     solve_lower_triangular_in_place(l, c.as_mut(), par);
     let mut c = c.transpose().to_owned();
     solve_lower_triangular_in_place(l, c.as_mut(), par);
-    // faer's dense symmetric eigensolver needs unit-sized entries (see
-    // crate::dense_eigen): scale C, solve, scale the eigenvalues back.
-    let c_scale = c.norm_max();
-    let c_scale = if c_scale > 0.0 && c_scale.is_finite() {
-        c_scale
-    } else {
-        1.0
-    };
-    c *= faer::Scale(1.0 / c_scale);
-    let eig = c
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| EigenError::DenseEigen)?;
-    let s = eig.S().column_vector();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&x, &y| s[x].total_cmp(&s[y]));
-    let vals: Vec<f64> = order.iter().map(|&i| s[i] * c_scale).collect();
-    let vecs = if vectors {
-        let u = eig.U();
-        let mut x = Mat::<f64>::zeros(n, n);
-        for (dst, &src) in order.iter().enumerate() {
-            x.col_mut(dst).copy_from(u.col(src));
-        }
-        solve_upper_triangular_in_place(l.transpose(), x.as_mut(), par);
-        Some(x)
-    } else {
-        None
-    };
+    // The scale-safe symmetric solver of crate::dense_eigen (faer's needs
+    // unit-sized entries, and C's are ~ω²).
+    if !vectors {
+        let vals = crate::dense_eigen::symmetric_eigenvalues(c.as_ref()).ok_or(EigenError::DenseEigen)?;
+        return Ok((vals, None));
+    }
+    let (vals, mut x) = crate::dense_eigen::symmetric_eigen(c.as_ref()).ok_or(EigenError::DenseEigen)?;
+    solve_upper_triangular_in_place(l.transpose(), x.as_mut(), par);
+    let vecs = Some(x);
     Ok((vals, vecs))
 }
 
