@@ -128,8 +128,9 @@ struct CoupledMode {
     character: squeal::fe::brake::ModeCharacter,
 }
 
-/// Frictionless coupled modes at the static equilibrium (μ = 0), undamped.
-fn coupled_modes(b: &BrakeBuild, fmax: f64) -> Result<Vec<(f64, Vec<f64>)>, Failure> {
+/// Frictionless coupled modes at the static equilibrium (μ = 0), undamped:
+/// (frequency, real reduced shape), ascending in frequency.
+fn frictionless_modes(b: &BrakeBuild) -> Result<Vec<(f64, Vec<f64>)>, Failure> {
     let model = &b.model;
     let zero = Mat::<f64>::zeros(model.dofs(), model.dofs());
     let err = |e: &dyn std::fmt::Display| Failure::not_converged(anyhow::anyhow!("frictionless modes: {e}"));
@@ -139,7 +140,6 @@ fn coupled_modes(b: &BrakeBuild, fmax: f64) -> Result<Vec<(f64, Vec<f64>)>, Fail
     Ok(spec
         .modes
         .iter()
-        .filter(|m| m.frequency_hz() <= fmax)
         .map(|m| (m.frequency_hz(), m.shape.iter().map(|c| c.re).collect()))
         .collect())
 }
@@ -155,6 +155,7 @@ pub fn run(a: BuildArgs) -> CmdResult {
         }
     }
     let b = build_case(&case, a.quiet)?;
+    let real_modes = frictionless_modes(&b)?;
     let stem = "brake";
     let w = format::write_model(&b.model, &a.out, stem).map_err(|e| {
         Failure::io(anyhow::anyhow!(
@@ -198,11 +199,12 @@ pub fn run(a: BuildArgs) -> CmdResult {
             .iter()
             .map(|&n| b.pad.component.mesh.nodes[n])
             .collect(),
-        coupled_modes: coupled_modes(&b, 3000.0)?
-            .into_iter()
+        coupled_modes: real_modes
+            .iter()
+            .take_while(|(f, _)| *f <= 3000.0)
             .map(|(f, q)| CoupledMode {
-                frequency_hz: f,
-                character: b.mode_character(&q),
+                frequency_hz: *f,
+                character: b.mode_character(q),
             })
             .collect(),
         timings_s: b.timings.clone(),
@@ -223,6 +225,7 @@ pub fn run(a: BuildArgs) -> CmdResult {
     if !a.no_vtk {
         write_shapes(
             &b,
+            &real_modes,
             a.mu.unwrap_or(case.contact.mu),
             a.vtk_modes,
             &a.out.join("vtk"),
@@ -232,8 +235,16 @@ pub fn run(a: BuildArgs) -> CmdResult {
     Ok(())
 }
 
-/// Writes mesh.vtu, the frictionless real modes and the complex CEA modes at μ.
-fn write_shapes(b: &BrakeBuild, mu: f64, count: usize, dir: &Path, quiet: bool) -> CmdResult {
+/// Writes mesh.vtu, the first `count` of the frictionless `real_modes` and the
+/// complex CEA modes at μ.
+fn write_shapes(
+    b: &BrakeBuild,
+    real_modes: &[(f64, Vec<f64>)],
+    mu: f64,
+    count: usize,
+    dir: &Path,
+    quiet: bool,
+) -> CmdResult {
     let mesh = b.combined_mesh();
     let io = |p: &Path, e: std::io::Error| Failure::io(anyhow::anyhow!("cannot write {}: {e}", p.display()));
     let vtu = |path: &Path, fields: &[PointField<'_>]| {
@@ -245,18 +256,13 @@ fn write_shapes(b: &BrakeBuild, mu: f64, count: usize, dir: &Path, quiet: bool) 
     vtu(&dir.join("mesh.vtu"), &[])?;
     let model = &b.model;
     let d = model.damping_matrix();
-    let zero = Mat::<f64>::zeros(model.dofs(), model.dofs());
     let cea_err = |e: &dyn std::fmt::Display| Failure::not_converged(anyhow::anyhow!("mode shapes: {e}"));
-    let s0 = solve_static(model, 0.0, &StaticOptions::default()).map_err(|e| cea_err(&e))?;
-    let real = FirstOrder::new(&model.mass, &zero, &model.stiffness).map_err(|e| cea_err(&e))?;
-    let spec0 = real.spectrum(&s0.tangent, false).map_err(|e| cea_err(&e))?;
     let smu = solve_static(model, mu, &StaticOptions::default()).map_err(|e| cea_err(&e))?;
     let cea = FirstOrder::new(&model.mass, &d, &model.stiffness).map_err(|e| cea_err(&e))?;
     let spec = cea.spectrum(&smu.tangent, false).map_err(|e| cea_err(&e))?;
     let mut real_entries = Vec::new();
-    for (i, m) in spec0.modes.iter().take(count).enumerate() {
-        let q: Vec<f64> = m.shape.iter().map(|c| c.re).collect();
-        let u = b.field(&q);
+    for (i, (f, q)) in real_modes.iter().take(count).enumerate() {
+        let u = b.field(q);
         let name = format!("real_mode_{i:02}.vtu");
         vtu(
             &dir.join(&name),
@@ -266,7 +272,7 @@ fn write_shapes(b: &BrakeBuild, mu: f64, count: usize, dir: &Path, quiet: bool) 
                 values: &u,
             }],
         )?;
-        real_entries.push((m.frequency_hz(), name));
+        real_entries.push((*f, name));
     }
     let mut complex_entries = Vec::new();
     for (i, m) in spec.modes.iter().take(count).enumerate() {
