@@ -224,8 +224,9 @@ impl BrakeCase {
         let user: toml::Table = toml::from_str(text).map_err(|e| err("(syntax)", e.to_string()))?;
         // Every field is optional: the user's tables are merged over the defaults
         // (so that e.g. `[disc.material] young = 1.3e11` keeps the other fields).
-        let mut value =
+        let defaults =
             toml::Table::try_from(BrakeCase::default()).map_err(|e| err("(case)", e.to_string()))?;
+        let mut value = defaults.clone();
         merge(&mut value, user);
         for kv in overrides {
             let (k, v) = kv
@@ -235,7 +236,7 @@ impl BrakeCase {
                 .map_err(|_| err(k, format!("`{v}` is not a TOML value")))?
                 .remove("x")
                 .ok_or_else(|| err(k, "empty value"))?;
-            set_path(&mut value, k.trim(), parsed)?;
+            set_path(&mut value, &defaults, k.trim(), parsed)?;
         }
         // Deserialize from text so that a type error carries a span, from which the
         // dotted field name is recovered.
@@ -366,11 +367,15 @@ impl BrakeCase {
 }
 
 /// Sets `path` (dotted) in a TOML table, creating intermediate tables; the key
-/// must exist in the default case so that a typo is reported.
-fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), CaseError> {
-    let defaults = toml::Table::try_from(BrakeCase::default()).map_err(|e| err(path, e.to_string()))?;
+/// must exist in `defaults` (the default case) so that a typo is reported.
+fn set_path(
+    table: &mut toml::Table,
+    defaults: &toml::Table,
+    path: &str,
+    value: toml::Value,
+) -> Result<(), CaseError> {
     let keys: Vec<&str> = path.split('.').collect();
-    let mut probe = &defaults;
+    let mut probe = defaults;
     for (i, k) in keys.iter().enumerate() {
         match probe.get(*k) {
             Some(toml::Value::Table(t)) if i + 1 < keys.len() => probe = t,
@@ -392,7 +397,7 @@ fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(
             .ok_or_else(|| err(path, format!("`{k}` is not a table")))?;
     }
     // Integers given where floats are expected are accepted as floats.
-    let default_is_float = matches!(lookup(&defaults, &keys), Some(toml::Value::Float(_)));
+    let default_is_float = matches!(lookup(defaults, &keys), Some(toml::Value::Float(_)));
     let value = match value {
         toml::Value::Integer(i) if default_is_float => toml::Value::Float(i as f64),
         v => v,
