@@ -114,7 +114,6 @@ fn full_coupled(b: &BrakeBuild, tangent: &faer::Mat<f64>) -> [SparseColMat<usize
             }
         }
     }
-    let k_struct = SparseColMat::try_new_from_triplets(n, n, &tk).unwrap();
     let m = SparseColMat::try_new_from_triplets(n, n, &tm).unwrap();
     let Damping::Rayleigh { alpha, beta } = model.damping else {
         panic!("Rayleigh damping expected")
@@ -137,7 +136,6 @@ fn full_coupled(b: &BrakeBuild, tangent: &faer::Mat<f64>) -> [SparseColMat<usize
             }
         }
     }
-    let _ = k_struct;
     let kt = SparseColMat::try_new_from_triplets(n, n, &tk).unwrap();
     [m, d, kt]
 }

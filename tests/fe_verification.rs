@@ -1,6 +1,7 @@
 //! Verification of the FE part against analytic results (SPEC §3, issue #3 §6).
 
 use squeal::fe::assembly::{assemble, Component};
+use squeal::fe::brake::dominant_nodal_diameters;
 use squeal::fe::material::Material;
 use squeal::fe::mesh::{uniform, Block, StructuredMesh};
 use squeal::fe::sparse_eigen::lowest_modes;
@@ -95,26 +96,6 @@ fn kirchhoff_lambda2(b_over_a: f64, nu: f64) -> Vec<(usize, f64)> {
     modes
 }
 
-/// Nodal diameters of a plate mode: the n whose cos nθ / sin nθ content of u_z on
-/// the outer edge is largest.
-fn nodal_diameters(nodes: &[[f64; 3]], uz: &[(usize, f64)]) -> usize {
-    (0..8)
-        .max_by(|&a, &b| {
-            let e = |n: usize| {
-                let (mut c, mut s) = (0.0, 0.0);
-                for &(node, w) in uz {
-                    let t = nodes[node][1].atan2(nodes[node][0]);
-                    c += w * (n as f64 * t).cos();
-                    s += w * (n as f64 * t).sin();
-                }
-                let norm = if n == 0 { 2.0 } else { 1.0 };
-                (c * c + s * s) * norm
-            };
-            e(a).total_cmp(&e(b))
-        })
-        .unwrap()
-}
-
 /// Lowest FE frequency parameter λ² per nodal-diameter count of a thin annular
 /// plate (hex20, one element through the thickness).
 fn plate_lambda2(a: f64, b: f64, h: f64, n_r: usize, n_t: usize, mat: &Material) -> Vec<(usize, f64)> {
@@ -151,7 +132,11 @@ fn plate_lambda2(a: f64, b: f64, h: f64, n_r: usize, n_t: usize, mat: &Material)
             })
             .collect();
         // Bending modes only: in-plane modes have no u_z at the edge.
-        let n = nodal_diameters(&c.mesh.nodes, &uz);
+        let rim: Vec<(f64, f64)> = uz
+            .iter()
+            .map(|&(node, w)| (c.mesh.nodes[node][1].atan2(c.mesh.nodes[node][0]), w))
+            .collect();
+        let n = dominant_nodal_diameters(&rim, 7);
         let lambda2 = w2.sqrt() * a * a * (mat.density * h / d).sqrt();
         if n < 5 && best[n].is_none() {
             best[n] = Some(lambda2);

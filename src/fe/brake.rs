@@ -130,17 +130,6 @@ fn grids(case: &BrakeCase) -> Grids {
     }
 }
 
-/// Number of nodes and elements of both meshes, without building them.
-pub fn mesh_size(case: &BrakeCase) -> (usize, usize) {
-    let g = grids(case);
-    let count = |b: &Block| {
-        let s = StructuredMesh::new(b.clone(), |p| p);
-        (s.mesh.nodes.len(), s.mesh.elements.len())
-    };
-    let (a, b) = (count(&g.pad), count(&g.disc));
-    (a.0 + b.0, a.1 + b.1)
-}
-
 /// Builds the reduced brake model of `case`, reporting each step to `progress`.
 pub fn build(case: &BrakeCase, progress: &mut dyn FnMut(&str)) -> Result<BrakeBuild, BuildError> {
     case.validate().map_err(|e| BuildError::Geometry(e.to_string()))?;
@@ -389,6 +378,23 @@ pub struct ModeCharacter {
     pub out_of_plane: f64,
 }
 
+/// The nodal-diameter count n ≤ `n_max` of an out-of-plane field w(θ) sampled as
+/// (θ, w) pairs around a circle: the n with the largest Fourier amplitude
+/// (a₀ = |Σw|/N, aₙ = 2√((Σw cos nθ)² + (Σw sin nθ)²)/N).
+pub fn dominant_nodal_diameters(samples: &[(f64, f64)], n_max: usize) -> usize {
+    let amplitude = |n: usize| {
+        let (mut c, mut s) = (0.0, 0.0);
+        for &(t, w) in samples {
+            c += w * (n as f64 * t).cos();
+            s += w * (n as f64 * t).sin();
+        }
+        (c * c + s * s).sqrt() * if n == 0 { 1.0 } else { 2.0 }
+    };
+    (0..=n_max)
+        .max_by(|&a, &b| amplitude(a).total_cmp(&amplitude(b)))
+        .unwrap_or(0)
+}
+
 impl BrakeBuild {
     /// The character of a coupled mode with reduced shape `q` (real part of a complex mode).
     pub fn mode_character(&self, q: &[f64]) -> ModeCharacter {
@@ -416,18 +422,8 @@ impl BrakeBuild {
         let edge: Vec<usize> = (0..nodes.len())
             .filter(|&n| (par[n][0] - ro).abs() < 1e-12)
             .collect();
-        let content = |n: usize| {
-            let (mut c, mut s) = (0.0, 0.0);
-            for &k in &edge {
-                let t = par[k][1];
-                c += u[k][2] * (n as f64 * t).cos();
-                s += u[k][2] * (n as f64 * t).sin();
-            }
-            (c * c + s * s) * if n == 0 { 0.5 } else { 1.0 }
-        };
-        let nodal_diameters = (0..=12)
-            .max_by(|&a, &b| content(a).total_cmp(&content(b)))
-            .unwrap_or(0);
+        let rim: Vec<(f64, f64)> = edge.iter().map(|&k| (par[k][1], u[k][2])).collect();
+        let nodal_diameters = dominant_nodal_diameters(&rim, 12);
         ModeCharacter {
             disc_share: if ep + ed > 0.0 { ed / (ep + ed) } else { 0.0 },
             nodal_diameters,

@@ -115,22 +115,12 @@ impl StructuredMesh {
         (n != usize::MAX).then_some(n)
     }
 
-    /// The block this mesh was made from.
-    pub fn block(&self) -> &Block {
-        &self.block
-    }
-
     /// Nodes whose parametric coordinate `axis` equals `value` (within `tol`).
     pub fn nodes_where(&self, axis: usize, value: f64, tol: f64) -> Vec<usize> {
         (0..self.mesh.nodes.len())
             .filter(|&n| (self.mesh.parametric[n][axis] - value).abs() <= tol)
             .collect()
     }
-}
-
-/// Index of the grid line equal to `value` (within `tol`).
-pub fn line_index(lines: &[f64], value: f64, tol: f64) -> Option<usize> {
-    lines.iter().position(|&l| (l - value).abs() <= tol)
 }
 
 /// `n` equal intervals of [a, b]: n + 1 lines.
