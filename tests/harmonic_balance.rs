@@ -2,7 +2,9 @@
 
 use squeal::harmonic_balance::constraint::{constraint, describing_constraint, Linearization};
 use squeal::harmonic_balance::initialization::unstable_modes;
-use squeal::harmonic_balance::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem, StartMode};
+use squeal::harmonic_balance::{
+    estimate_eta, initial_guess, solve, GapProblem, GchbmOptions, HarmonicBalance, HbProblem, StartMode,
+};
 use squeal::model::examples;
 use squeal::statics::{solve_static, StaticOptions};
 use squeal::test_problems::{
@@ -23,7 +25,7 @@ impl Rng {
 
 /// Max relative difference between the analytic Jacobian of R and central
 /// differences, over all columns.
-fn jacobian_error(prob: &mut HbProblem, z: &[f64], omega: &[f64]) -> f64 {
+fn jacobian_error(prob: &mut dyn HarmonicBalance, z: &[f64], omega: &[f64]) -> f64 {
     let ev = prob.evaluate(z, omega, true);
     let (jz, jw) = (ev.drdz.unwrap(), ev.drdw.unwrap());
     let nz = z.len();
@@ -64,11 +66,12 @@ fn jacobian_error(prob: &mut HbProblem, z: &[f64], omega: &[f64]) -> f64 {
 fn contact_problem_start(
     sys: &SecondOrderSystem,
     u0: &[f64],
-    prob: &HbProblem,
+    prob: &dyn HarmonicBalance,
     eta: f64,
 ) -> (Vec<f64>, Vec<f64>, Vec<StartMode>) {
     let modes = unstable_modes(sys, u0).unwrap();
-    let st = initial_guess(prob, u0, &modes[..prob.p], &vec![eta; prob.p]);
+    let p = prob.p();
+    let st = initial_guess(prob, u0, &modes[..p], &vec![eta; p]);
     (st.z, st.omega, modes)
 }
 
@@ -107,15 +110,36 @@ fn constraint_gradient_matches_finite_differences() {
     let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
     let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
     let mut prob = HbProblem::new(&sys, 2, 3, 16);
-    let (mut z, omega, modes) = contact_problem_start(&sys, &st.u, &prob, 3e-4);
+    check_constraint_gradient(&mut prob, &sys, &st.u, 1e-5);
+}
+
+#[test]
+fn gap_condensed_constraint_gradient_matches_finite_differences() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut prob = GapProblem::new(&sys, 2, 3, 16, &st.u).unwrap();
+    check_constraint_gradient(&mut prob, &sys, &st.u, 1e-3);
+}
+
+/// The describing-function constraint's analytic gradient against central
+/// differences at a perturbed eq. (38) start.
+fn check_constraint_gradient(
+    prob: &mut dyn HarmonicBalance,
+    sys: &SecondOrderSystem,
+    u0: &[f64],
+    noise: f64,
+) {
+    let (mut z, omega, modes) = contact_problem_start(sys, u0, &*prob, 3e-4);
     let mut rng = Rng(3);
     let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for v in z.iter_mut() {
-        *v += 1e-5 * zmax * rng.next();
+        *v += noise * zmax * rng.next();
     }
     for (j, mode) in modes.iter().enumerate().take(2) {
         let ev = prob.evaluate(&z, &omega, true);
-        let c = describing_constraint(&prob, &ev, &z, &omega, j, &mode.shape).unwrap();
+        let c = describing_constraint(&*prob, &ev, &z, &omega, j, &mode.shape).unwrap();
         let gmax = c.grad_z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut worst: f64 = 0.0;
         for k in 0..z.len() + 2 {
@@ -134,11 +158,11 @@ fn constraint_gradient_matches_finite_differences() {
             }
             let ep = prob.evaluate(&zp, &wp, false);
             let em = prob.evaluate(&zm, &wm, false);
-            let fp = describing_constraint(&prob, &ep, &zp, &wp, j, &modes[j].shape)
+            let fp = describing_constraint(&*prob, &ep, &zp, &wp, j, &modes[j].shape)
                 .unwrap()
                 .phi
                 .re;
-            let fm = describing_constraint(&prob, &em, &zm, &wm, j, &modes[j].shape)
+            let fm = describing_constraint(&*prob, &em, &zm, &wm, j, &modes[j].shape)
                 .unwrap()
                 .phi
                 .re;
@@ -330,6 +354,45 @@ fn condensed_and_full_solutions_agree() {
     // The hub (linear dof 6) moves: the recovery is not trivial.
     let hub = (1..13).map(|c| rec[c * 7 + 6].abs()).fold(0.0, f64::max);
     assert!(hub > 1e-9, "hub amplitude {hub:e}");
+    // Condensed onto the contact gaps: same frequency, same coefficients of every dof.
+    let mut gaps = GapProblem::new(&sys, 1, 6, 32, &st.u).unwrap();
+    assert!(gaps.len() < cond.len());
+    let start_gaps = initial_guess(&gaps, &st.u, &m60, &[3e-3]);
+    // The least-squares solve alone does not find this cycle from eq. (38) in
+    // gap coordinates; the amplitude control, started at the given amplitude,
+    // does.
+    let opts = squeal::harmonic_balance::AmplitudeOptions {
+        initial_fraction: 1.0,
+        ..Default::default()
+    };
+    let ac = squeal::harmonic_balance::amplitude_controlled(&mut gaps, &start_gaps, &opts);
+    assert!(ac.converged, "{}", ac.diagnosis);
+    let sg = solve(&mut gaps, &ac.start, &tight);
+    assert!(sg.converged, "{}", sg.diagnosis);
+    // Each solution satisfies the other formulation's residual to 1e-12
+    // (checked): they differ only because the phase is pinned on a different
+    // unknown (a gap instead of a dof), and with the contact opening between
+    // samples the sampled AFT is not exactly invariant to a shift of the
+    // orbit against the sample grid. The three levels agree to 1e-9 where the
+    // phase unknown is the same (test `amplitude_control_reaches_...`).
+    let zr = gaps.restrict(&sf.z);
+    let e = HarmonicBalance::evaluate(&mut gaps, &zr, &sf.omega, false);
+    let cross = e.r.iter().map(|x| x * x).sum::<f64>().sqrt() / e.scale;
+    assert!(cross < 1e-11, "gap residual at the full solution {cross:e}");
+    assert!(
+        (sf.omega[0] - sg.omega[0]).abs() < 1e-6 * sf.omega[0],
+        "{} vs {}",
+        sf.omega[0],
+        sg.omega[0]
+    );
+    let rec = gaps.recover(&sg.z, &sg.omega);
+    let d =
+        sf.z.iter()
+            .zip(&rec)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+    assert!(d < 1e-5 * zn, "gap-condensed vs full: {d:e} of {zn:e}");
 }
 
 #[test]
@@ -370,4 +433,136 @@ fn sample_based_constraint_gradients_match_finite_differences() {
         }
         assert!(worst < 1e-4, "{lin:?}: relative gradient error {worst:e}");
     }
+}
+
+#[test]
+fn gap_condensed_jacobian_matches_finite_differences() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut prob = GapProblem::new(&sys, 2, 3, 16, &st.u).unwrap();
+    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 1e-3);
+    let mut rng = Rng(9);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += 1e-2 * zmax * rng.next();
+    }
+    let err = jacobian_error(&mut prob, &z, &omega);
+    assert!(err < 1e-5, "relative Jacobian error {err:e}");
+}
+
+#[test]
+fn gap_jacobian_on_hoffmann_with_opening_contact() {
+    let mut hp = examples::HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let model = hp.model();
+    let mu = 0.21;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut prob = GapProblem::new(&sys, 1, 10, 64, &st.u).unwrap();
+    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 3e-3);
+    let mut rng = Rng(4);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += 1e-2 * zmax * rng.next();
+    }
+    let err = jacobian_error(&mut prob, &z, &omega);
+    assert!(err < 1e-5, "relative Jacobian error {err:e}");
+}
+
+/// Max relative error of ∂R/∂σ against central differences at σ = `sigma`.
+fn growth_jacobian_error(prob: &mut dyn HarmonicBalance, z: &[f64], omega: &[f64], sigma: &[f64]) -> f64 {
+    let ev = prob.evaluate_growing(z, omega, sigma, true);
+    let js = ev.drds.unwrap();
+    let scale = (0..z.len())
+        .flat_map(|r| (0..sigma.len()).map(move |c| (r, c)))
+        .map(|(r, c)| js[(r, c)].abs())
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for c in 0..sigma.len() {
+        let h = 1e-6 * omega[c];
+        let (mut sp, mut sm) = (sigma.to_vec(), sigma.to_vec());
+        sp[c] += h;
+        sm[c] -= h;
+        let rp = prob.evaluate_growing(z, omega, &sp, false).r;
+        let rm = prob.evaluate_growing(z, omega, &sm, false).r;
+        for r in 0..z.len() {
+            worst = worst.max(((rp[r] - rm[r]) / (2.0 * h) - js[(r, c)]).abs() / scale);
+        }
+    }
+    worst
+}
+
+#[test]
+fn growth_rate_jacobian_matches_finite_differences_for_every_condensation() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let part = squeal::harmonic_balance::Partition::new(7, &model.nonlinear_dof_list());
+    let mut probs: Vec<Box<dyn HarmonicBalance>> = vec![
+        Box::new(HbProblem::new(&sys, 2, 3, 16)),
+        Box::new(HbProblem::condensed(&sys, 2, 3, 16, part)),
+        Box::new(GapProblem::new(&sys, 2, 3, 16, &st.u).unwrap()),
+    ];
+    for prob in probs.iter_mut() {
+        let (z, omega, _) = contact_problem_start(&sys, &st.u, &**prob, 1e-3);
+        let sigma = [3.0, -5.0];
+        let err = growth_jacobian_error(&mut **prob, &z, &omega, &sigma);
+        assert!(err < 1e-6, "∂R/∂σ relative error {err:e}");
+        // ∂R/∂z and ∂R/∂ω still match at σ = 0 after the generalization to λ.
+        let err = jacobian_error(&mut **prob, &z, &omega);
+        assert!(err < 1e-5, "relative Jacobian error {err:e}");
+    }
+}
+
+/// The amplitude-controlled Newton reaches the same limit cycle from the
+/// eq. (38) start on every condensation level, and the GCHBM solve confirms it
+/// (J₁, J₂ below tolerance) without further iterations to speak of.
+#[test]
+fn amplitude_control_reaches_the_same_cycle_on_every_condensation_level() {
+    use squeal::harmonic_balance::{amplitude_controlled, AmplitudeOptions};
+    let mut hp = examples::HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let model = hp.model();
+    let mu = 0.21;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let modes = unstable_modes(&sys, &st.u).unwrap();
+    let n = model.dofs();
+    let part = squeal::harmonic_balance::Partition::new(n, &model.nonlinear_dof_list());
+    let mut probs: Vec<Box<dyn HarmonicBalance>> = vec![
+        Box::new(HbProblem::new(&sys, 1, 10, 64)),
+        Box::new(HbProblem::condensed(&sys, 1, 10, 64, part)),
+        Box::new(GapProblem::new(&sys, 1, 10, 64, &st.u).unwrap()),
+    ];
+    let mut results = Vec::new();
+    for prob in probs.iter_mut() {
+        let start = initial_guess(&**prob, &st.u, &modes[..1], &[3e-3]);
+        let ac = amplitude_controlled(&mut **prob, &start, &AmplitudeOptions::default());
+        assert!(ac.converged, "{}", ac.diagnosis);
+        // σ starts at the CEA real part and ends at 0.
+        let first = &ac.history[0];
+        assert!(first.sigma[0] > 0.0);
+        assert!(ac.history.last().unwrap().sigma[0].abs() < 1e-8);
+        let sol = solve(&mut **prob, &ac.start, &GchbmOptions::default());
+        assert!(sol.converged, "{}", sol.diagnosis);
+        assert!(
+            sol.iterations <= 3,
+            "{} GCHBM iterations after the amplitude control",
+            sol.iterations
+        );
+        results.push((sol.omega[0], prob.recover(&sol.z, &sol.omega)));
+    }
+    let (w0, z0) = &results[0];
+    let zn = z0.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for (w, z) in &results[1..] {
+        assert!((w - w0).abs() < 1e-9 * w0, "{w} vs {w0}");
+        let d = z.iter().zip(z0).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+        assert!(d < 1e-8 * zn, "condensation levels differ by {d:e} of {zn:e}");
+    }
+    // The cycle the time integration reaches (docs/method.md): 56.05095 Hz.
+    let f = w0 / std::f64::consts::TAU;
+    assert!((f - 56.05095).abs() < 1e-4 * 56.05, "f = {f}");
 }

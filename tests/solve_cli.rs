@@ -32,7 +32,13 @@ fn gchbm_agrees_with_time_integration_on_the_hoffmann_contact_model() {
         "GCHBM vs plain HB: {}",
         v["polish"]
     );
-    assert!(v["history"].as_array().unwrap().len() >= 2);
+    // The amplitude control brings the start onto the cycle (σ from the CEA
+    // real part to 0); GCHBM then confirms it.
+    assert_eq!(v["amplitude_control"]["converged"], true);
+    let steps = v["amplitude_control"]["steps"].as_array().unwrap();
+    assert!(steps.len() >= 2);
+    assert!(steps[0]["sigma"][0].as_f64().unwrap() > 0.0);
+    assert!(!v["history"].as_array().unwrap().is_empty());
     let (code, text) = squeal(
         &[
             &["integrate"][..],
@@ -124,6 +130,7 @@ fn non_convergence_exits_3_with_history() {
         "5",
         "--max-iterations",
         "1",
+        "--no-amplitude-control",
         "--json",
         out.to_str().unwrap(),
     ]);

@@ -8,7 +8,8 @@ use serde::Serialize;
 use squeal::harmonic_balance::constraint::Linearization;
 use squeal::harmonic_balance::initialization::unstable_modes;
 use squeal::harmonic_balance::{
-    estimate_eta, initial_guess, polish, solve, Coefficients, GchbmOptions, HbProblem, Iteration, Partition,
+    amplitude_controlled, estimate_eta, initial_guess, polish, solve, AmplitudeOptions, AmplitudeStep,
+    Coefficients, GapProblem, GchbmOptions, HarmonicBalance, HbProblem, Iteration, Partition,
 };
 use squeal::statics::{solve_static, StaticOptions};
 use squeal::time_integration::SecondOrderSystem;
@@ -33,6 +34,8 @@ pub enum Condense {
     None,
     /// The nonlinear dofs (eqs. 32–36); linear dofs recovered by eq. (36).
     Nonlinear,
+    /// The contact gaps (SPEC §4): n_c unknowns per coefficient; every dof recovered.
+    Gaps,
 }
 
 #[derive(Args)]
@@ -76,6 +79,10 @@ pub struct SolveArgs {
     eps2: Option<f64>,
     #[arg(long, default_value_t = 200)]
     max_iterations: usize,
+    /// Start the GCHBM solve from eq. (38) itself, without the amplitude-controlled
+    /// Newton that first brings the start to the steady state.
+    #[arg(long)]
+    no_amplitude_control: bool,
     /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -84,6 +91,13 @@ pub struct SolveArgs {
     out: Option<PathBuf>,
     #[arg(long, short)]
     quiet: bool,
+}
+
+#[derive(Serialize)]
+struct AmplitudeControl<'a> {
+    converged: bool,
+    diagnosis: &'a str,
+    steps: &'a [AmplitudeStep],
 }
 
 #[derive(Serialize)]
@@ -114,6 +128,7 @@ struct Output<'a> {
     real_parts: &'a [f64],
     eta: &'a [f64],
     history: &'a [Iteration],
+    amplitude_control: Option<AmplitudeControl<'a>>,
     polish: Polish,
     wall_time_s: f64,
     coefficients: Coefficients,
@@ -196,11 +211,25 @@ pub fn run(a: SolveArgs) -> CmdResult {
     if n_tau.pow(p as u32) > 1 << 22 {
         return Err(bad(format!("--n-tau {n_tau}: {n_tau}^{p} samples is too many")));
     }
-    let part = match a.condense {
-        Condense::None => Partition::full(model.dofs()),
-        Condense::Nonlinear => Partition::new(model.dofs(), &model.nonlinear_dof_list()),
+    let mut prob: Box<dyn HarmonicBalance> = match a.condense {
+        Condense::None => Box::new(HbProblem::condensed(
+            &sys,
+            p,
+            a.nh,
+            n_tau,
+            Partition::full(model.dofs()),
+        )),
+        Condense::Nonlinear => Box::new(HbProblem::condensed(
+            &sys,
+            p,
+            a.nh,
+            n_tau,
+            Partition::new(model.dofs(), &model.nonlinear_dof_list()),
+        )),
+        Condense::Gaps => Box::new(
+            GapProblem::new(&sys, p, a.nh, n_tau, &st.u).map_err(|e| bad(format!("--condense gaps: {e}")))?,
+        ),
     };
-    let mut prob = HbProblem::condensed(&sys, p, a.nh, n_tau, part);
     let length = st
         .contacts
         .iter()
@@ -209,14 +238,40 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let length = if length > 0.0 { length } else { 1e-3 };
     let etas: Vec<f64> = if a.eta.is_empty() {
         (0..p)
-            .map(|j| estimate_eta(&mut prob, &st.u, &modes, j, length).unwrap_or(0.5 * length))
+            .map(|j| estimate_eta(&mut *prob, &st.u, &modes, j, length).unwrap_or(0.5 * length))
             .collect()
     } else if a.eta.len() == p && a.eta.iter().all(|e| e.is_finite() && *e > 0.0) {
         a.eta.clone()
     } else {
         return Err(bad(format!("--eta: give {p} positive values")));
     };
-    let start = initial_guess(&prob, &st.u, &modes, &etas);
+    let start38 = initial_guess(&*prob, &st.u, &modes, &etas);
+    // Globalization: amplitude-controlled Newton from eq. (38); the GCHBM
+    // least-squares solve then starts on (or next to) the steady state.
+    let ac = if a.no_amplitude_control {
+        None
+    } else {
+        // From a small cycle with the automatic η (the first limit cycle on
+        // the way up); at the given amplitude with --eta.
+        let opts = AmplitudeOptions {
+            initial_fraction: if a.eta.is_empty() { 0.1 } else { 1.0 },
+            ..Default::default()
+        };
+        Some(amplitude_controlled(&mut *prob, &start38, &opts))
+    };
+    let start = match &ac {
+        Some(r) if r.converged => r.start.clone(),
+        _ => start38.clone(),
+    };
+    if !a.quiet {
+        if let Some(r) = &ac {
+            println!(
+                "  amplitude control: {} after {} steps",
+                r.diagnosis,
+                r.history.len()
+            );
+        }
+    }
     if !a.quiet {
         println!(
             "GCHBM at μ = {mu}: p = {p} ({} Hz), Nh = {}, N_c = {}, Nτ = {n_tau}, {} unknowns, η = {:?}",
@@ -226,7 +281,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
                 .collect::<Vec<_>>()
                 .join(", "),
             a.nh,
-            prob.harmonics.len() - 1,
+            prob.harmonics().len() - 1,
             prob.len() + p,
             etas
         );
@@ -247,9 +302,9 @@ pub fn run(a: SolveArgs) -> CmdResult {
         max_iterations: a.max_iterations,
         linearization,
     };
-    let sol = solve(&mut prob, &start, &opt);
+    let sol = solve(&mut *prob, &start, &opt);
     let pol = if sol.converged {
-        polish(&mut prob, &sol, &start.phase_dofs)
+        polish(&mut *prob, &sol, &start.phase_dofs)
     } else {
         None
     };
@@ -257,9 +312,9 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let n = model.dofs();
     // Every dof of the model, the linear ones recovered by eq. (36).
     let zf = prob.recover(&sol.z, &sol.omega);
-    let rows = prob.harmonics.len();
+    let rows = prob.harmonics().len();
     let coefficients = Coefficients {
-        k: prob.harmonics.clone(),
+        k: prob.harmonics().to_vec(),
         cos: (0..rows)
             .map(|r| {
                 (0..n)
@@ -297,6 +352,11 @@ pub fn run(a: SolveArgs) -> CmdResult {
         real_parts: &sol.real_parts,
         eta: &etas,
         history: &sol.history,
+        amplitude_control: ac.as_ref().map(|r| AmplitudeControl {
+            converged: r.converged,
+            diagnosis: &r.diagnosis,
+            steps: &r.history,
+        }),
         polish: Polish {
             converged: pol.is_some(),
             distance: pol.as_ref().map(|p| p.2),

@@ -41,12 +41,14 @@ impl Partition {
     }
 }
 
-/// The condensed dynamic stiffness of one harmonic at frequency w and its
-/// derivative with respect to w, plus what recovery needs.
+/// The condensed dynamic stiffness of one harmonic at the exponent λ (λ = i·w
+/// for a harmonic of frequency w; λ = σ + i·w with a growth rate σ, see
+/// [`super::amplitude_control`]) and its derivative with respect to λ, plus what
+/// recovery needs. Z(λ) = K + λ²M + λD, so Z(i·w) = K − w²M + i·wD (eq. 19).
 pub struct CondensedHarmonic {
     /// Z̃ (n_N × n_N).
     pub z: Mat<c64>,
-    /// dZ̃/dw.
+    /// dZ̃/dλ.
     pub dz: Mat<c64>,
     /// Z_LL⁻¹ Z_LN (n_L × n_N): c_L = Z_LL⁻¹F_L − S c_N.
     pub s: Mat<c64>,
@@ -56,25 +58,26 @@ pub struct CondensedHarmonic {
     pub f: Vec<c64>,
 }
 
-/// Z̃(w) for the partition; `load` is the complex load of this harmonic on all
+/// Z̃(λ) for the partition; `load` is the complex load of this harmonic on all
 /// dofs (only the static harmonic carries F_out).
 pub fn condensed_harmonic(
     sys: &SecondOrderSystem,
     part: &Partition,
-    w: f64,
+    lambda: c64,
     load: Option<&[f64]>,
 ) -> CondensedHarmonic {
     let (kn, ln) = (&part.kept, &part.linear);
+    let l2 = lambda * lambda;
     let zmat = |r: &[usize], c: &[usize]| -> Mat<c64> {
         Mat::from_fn(r.len(), c.len(), |i, j| {
             let (a, b) = (r[i], c[j]);
-            c64::new(sys.k[(a, b)] - w * w * sys.m[(a, b)], w * sys.d[(a, b)])
+            l2 * sys.m[(a, b)] + lambda * sys.d[(a, b)] + sys.k[(a, b)]
         })
     };
     let dzmat = |r: &[usize], c: &[usize]| -> Mat<c64> {
         Mat::from_fn(r.len(), c.len(), |i, j| {
             let (a, b) = (r[i], c[j]);
-            c64::new(-2.0 * w * sys.m[(a, b)], sys.d[(a, b)])
+            lambda * (2.0 * sys.m[(a, b)]) + sys.d[(a, b)]
         })
     };
     let f_n: Vec<c64> = kn

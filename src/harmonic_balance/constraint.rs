@@ -16,7 +16,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
-use super::residual::{Evaluation, HbProblem};
+use super::problem::{Evaluation, HarmonicBalance, ScalarIo};
 use crate::stability::{mac, FirstOrder};
 
 /// The equivalent linearization of the contact forces in J₂.
@@ -35,14 +35,15 @@ pub enum Linearization {
 /// Equivalent stiffness per element for the sample-based linearizations and
 /// its gradient with respect to z (length N, empty without Jacobian).
 fn sample_stiffness(
-    prob: &HbProblem,
-    io: &super::residual::ScalarIo,
+    prob: &dyn HarmonicBalance,
+    io: &ScalarIo,
     lin: Linearization,
     grad: bool,
 ) -> (f64, Vec<f64>) {
     let ns = io.delta_s.len() as f64;
-    let nc = prob.n_coef;
-    let n = prob.n;
+    let nc = prob.n_coef();
+    let n = prob.block();
+    let basis = prob.basis();
     let dbar = io.delta_s.iter().sum::<f64>() / ns;
     let fbar = io.f_s.iter().sum::<f64>() / ns;
     // w_s: dk = Σ_s w_s dδ_s.
@@ -92,12 +93,12 @@ fn sample_stiffness(
             continue;
         }
         for c in 0..nc {
-            proj[c] += ws * prob.basis[s * nc + c];
+            proj[c] += ws * basis[s * nc + c];
         }
     }
     for (l, &zp) in io.zpos.iter().enumerate() {
         for c in 0..nc {
-            g[c * n + zp] += io.a[l] * proj[c];
+            g[c * n + zp] += io.weights[l] * proj[c];
         }
     }
     (k, g)
@@ -130,7 +131,7 @@ pub enum ConstraintError {
 /// evaluation carries the Jacobian. `reference` is the shape of the mode to
 /// continue (its previous shape, or the CEA mode at the start).
 pub fn describing_constraint(
-    prob: &HbProblem,
+    prob: &dyn HarmonicBalance,
     eval: &Evaluation,
     z: &[f64],
     omega: &[f64],
@@ -142,7 +143,7 @@ pub fn describing_constraint(
 
 /// Re φⱼ and its gradient with the chosen linearization.
 pub fn constraint(
-    prob: &HbProblem,
+    prob: &dyn HarmonicBalance,
     eval: &Evaluation,
     z: &[f64],
     omega: &[f64],
@@ -158,8 +159,8 @@ pub fn constraint(
             )));
         }
     }
-    let (n, nc, p) = (prob.n, prob.n_coef, prob.p);
-    let sys = prob.sys;
+    let (n, nc, p) = (prob.block(), prob.n_coef(), prob.p());
+    let sys = prob.system();
     let rj = prob.fundamental_row(j);
     let (ca, cb) = (2 * rj - 1, 2 * rj);
     let wj = omega[j];
@@ -168,8 +169,18 @@ pub fn constraint(
         .element_io
         .iter()
         .map(|io| {
-            let da: f64 = io.zpos.iter().zip(&io.a).map(|(&g, &a)| a * z[ca * n + g]).sum();
-            let db: f64 = io.zpos.iter().zip(&io.a).map(|(&g, &a)| a * z[cb * n + g]).sum();
+            let da: f64 = io
+                .zpos
+                .iter()
+                .zip(&io.weights)
+                .map(|(&g, &a)| a * z[ca * n + g])
+                .sum();
+            let db: f64 = io
+                .zpos
+                .iter()
+                .zip(&io.weights)
+                .map(|(&g, &a)| a * z[cb * n + g])
+                .sum();
             c64::new(da, -db)
         })
         .collect();
@@ -188,13 +199,13 @@ pub fn constraint(
         if dh.norm() > 1e-9 * dmax && dmax > 0.0 {
             kappa.push((fh / dh, true));
         } else {
-            // Mean tangent: ∂f̂₀/∂δ₀ via a local dof with a ≠ 0.
-            let m = io.dofs.len();
-            let l = (0..m).find(|&l| io.a[l] != 0.0).unwrap_or(0);
+            // Mean tangent: ∂f̂₀/∂δ₀ via an input with a non-zero weight.
+            let m = io.zpos.len();
+            let l = (0..m).find(|&l| io.weights[l] != 0.0).unwrap_or(0);
             let mean = if io.dfdz.is_empty() {
                 0.0
             } else {
-                io.dfdz[l * nc] / io.a[l]
+                io.dfdz[l * nc] / io.weights[l]
             };
             kappa.push((c64::new(mean, 0.0), false));
         }
@@ -252,7 +263,7 @@ pub fn constraint(
             let apsi: c64 = io.dofs.iter().zip(&io.a).map(|(&g, &a)| best.shape[g] * a).sum();
             let beta = -(yb * apsi);
             // dφ = β (dRe κ + φ d(Im κ)/ωⱼ − φ Im κ dωⱼ/ωⱼ²); dκ = (dF̂ − κ dδ̂)/δ̂.
-            let m = io.dofs.len();
+            let m = io.zpos.len();
             let inv = 1.0 / dh;
             let push = |dk: c64| -> f64 { (beta * (c64::new(dk.re, 0.0) + phi * dk.im / wj)).re };
             for l in 0..m {
@@ -263,9 +274,9 @@ pub fn constraint(
                     );
                     let mut dd = c64::new(0.0, 0.0);
                     if c == ca {
-                        dd = c64::new(io.a[l], 0.0);
+                        dd = c64::new(io.weights[l], 0.0);
                     } else if c == cb {
-                        dd = c64::new(0.0, -io.a[l]);
+                        dd = c64::new(0.0, -io.weights[l]);
                     }
                     let dk = (df - k * dd) * inv;
                     grad_z[c * n + io.zpos[l]] += push(dk);

@@ -9,7 +9,7 @@ use faer::{c64, Col, Mat};
 use serde::Serialize;
 
 use super::constraint::{constraint, ConstraintError, Linearization};
-use super::residual::HbProblem;
+use super::problem::HarmonicBalance;
 
 /// Settings.
 #[derive(Clone, Debug)]
@@ -90,15 +90,15 @@ struct Frame<'a> {
 }
 
 fn evaluate(
-    prob: &mut HbProblem,
+    prob: &mut dyn HarmonicBalance,
     x: &[f64],
     fr: &Frame,
     shapes: &[Vec<c64>],
     jac: bool,
 ) -> Result<Point, ConstraintError> {
     let nz = prob.len();
-    let p = prob.p;
-    let n = prob.n;
+    let p = prob.p();
+    let n = prob.block();
     let (z, omega) = x.split_at(nz);
     let ev = prob.evaluate(z, omega, jac);
     let m = nz + 2 * p;
@@ -126,16 +126,18 @@ fn evaluate(
         if let Some(j) = jm.as_mut() {
             j[(nz + jf, idx)] = 1.0 / fr.a_scale;
         }
-        let c = constraint(prob, &ev, z, omega, jf, &shapes[jf], fr.lin)?;
-        f[nz + p + jf] = c.phi.re / omega[jf];
+        let c = constraint(&*prob, &ev, z, omega, jf, &shapes[jf], fr.lin)?;
+        // Scaled by the start's ωⱼ, not the current one: dividing by the
+        // current ωⱼ would let ωⱼ → ∞ satisfy the row on the trivial solution.
+        let w0 = fr.start.omega[jf];
+        f[nz + p + jf] = c.phi.re / w0;
         if let Some(j) = jm.as_mut() {
             for (k, g) in c.grad_z.iter().enumerate() {
-                j[(nz + p + jf, k)] = g / omega[jf];
+                j[(nz + p + jf, k)] = g / w0;
             }
             for (k, g) in c.grad_w.iter().enumerate() {
-                j[(nz + p + jf, nz + k)] = g / omega[jf];
+                j[(nz + p + jf, nz + k)] = g / w0;
             }
-            j[(nz + p + jf, nz + jf)] -= c.phi.re / (omega[jf] * omega[jf]);
         }
         re.push(c.phi.re);
         new_shapes.push(c.shape);
@@ -161,13 +163,13 @@ fn norm(x: &[f64]) -> f64 {
 }
 
 /// Solves from `start`.
-pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solution {
+pub fn solve(prob: &mut dyn HarmonicBalance, start: &Start, opt: &GchbmOptions) -> Solution {
     let nz = prob.len();
-    let p = prob.p;
+    let p = prob.p();
     let mut x: Vec<f64> = start.z.iter().chain(&start.omega).copied().collect();
     let r_scale = prob.evaluate(&start.z, &start.omega, false).scale;
     let a_scale = {
-        let n = prob.n;
+        let n = prob.block();
         start.z[n..]
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()))
@@ -285,12 +287,12 @@ pub fn solve(prob: &mut HbProblem, start: &Start, opt: &GchbmOptions) -> Solutio
 /// phase conditions only (no J₂), started from `sol`. Returns the polished z, ω
 /// and the relative distance ‖x_polished − x‖ / ‖x‖, or `None` if Newton fails.
 pub fn polish(
-    prob: &mut HbProblem,
+    prob: &mut dyn HarmonicBalance,
     sol: &Solution,
     phase_dofs: &[usize],
 ) -> Option<(Vec<f64>, Vec<f64>, f64)> {
     let nz = prob.len();
-    let (n, p) = (prob.n, prob.p);
+    let (n, p) = (prob.block(), prob.p());
     let mut x: Vec<f64> = sol.z.iter().chain(&sol.omega).copied().collect();
     let x0 = x.clone();
     for _ in 0..30 {

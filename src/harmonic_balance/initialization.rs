@@ -13,7 +13,7 @@ use faer::c64;
 
 use super::constraint::describing_constraint;
 use super::gchbm::Start;
-use super::residual::HbProblem;
+use super::problem::HarmonicBalance;
 
 /// An unstable mode to start from.
 #[derive(Clone, Debug)]
@@ -24,29 +24,48 @@ pub struct StartMode {
     pub shape: Vec<c64>,
 }
 
-/// z and ω of eq. (38) for amplitudes `etas`.
-pub fn initial_guess(prob: &HbProblem, u_static: &[f64], modes: &[StartMode], etas: &[f64]) -> Start {
-    // Kept dofs only (all of them without condensation).
-    let n = prob.n;
-    let kept = &prob.part.kept;
-    let mut z = vec![0.0; prob.len()];
-    for (i, &d) in kept.iter().enumerate() {
-        z[i] = u_static[d];
-    }
-    let mut phase_dofs = Vec::new();
+/// z and ω of eq. (38) for amplitudes `etas`: the coefficients of every dof are
+/// built first (static part and c = 2η·Ψⱼ on eⱼ), then restricted to the
+/// problem's unknowns, and each eⱼ row is rotated so that its largest unknown is
+/// real: that unknown's sine coefficient is the phase condition, held at 0.
+pub fn initial_guess(
+    prob: &dyn HarmonicBalance,
+    u_static: &[f64],
+    modes: &[StartMode],
+    etas: &[f64],
+) -> Start {
+    let nf = prob.system().dofs();
+    let mut full = vec![0.0; prob.n_coef() * nf];
+    full[..nf].copy_from_slice(&u_static[..nf]);
     for (j, (m, &eta)) in modes.iter().zip(etas).enumerate() {
         let r = prob.fundamental_row(j);
-        // The phase is fixed on the largest kept component; rotate Ψ so that it is real.
-        let imax = (0..n)
-            .max_by(|&a, &b| m.shape[kept[a]].norm().total_cmp(&m.shape[kept[b]].norm()))
-            .unwrap_or(0);
-        let rot = m.shape[kept[imax]].conj() / m.shape[kept[imax]].norm().max(f64::MIN_POSITIVE);
-        for (i, &d) in kept.iter().enumerate() {
-            let psi = m.shape[d] * rot;
-            z[(2 * r - 1) * n + i] = 2.0 * eta * psi.re;
-            z[(2 * r) * n + i] = -2.0 * eta * psi.im;
+        for d in 0..nf {
+            full[(2 * r - 1) * nf + d] = 2.0 * eta * m.shape[d].re;
+            full[(2 * r) * nf + d] = -2.0 * eta * m.shape[d].im;
         }
-        z[(2 * r) * n + imax] = 0.0;
+    }
+    let mut z = prob.restrict(&full);
+    let n = prob.block();
+    let mut phase_dofs = Vec::new();
+    for j in 0..modes.len() {
+        let r = prob.fundamental_row(j);
+        let (ca, cb) = ((2 * r - 1) * n, (2 * r) * n);
+        let c = |z: &[f64], i: usize| c64::new(z[ca + i], -z[cb + i]);
+        let imax = (0..n)
+            .max_by(|&a, &b| c(&z, a).norm().total_cmp(&c(&z, b).norm()))
+            .unwrap_or(0);
+        let cm = c(&z, imax);
+        let rot = if cm.norm() > 0.0 {
+            cm.conj() / cm.norm()
+        } else {
+            c64::new(1.0, 0.0)
+        };
+        for i in 0..n {
+            let v = c(&z, i) * rot;
+            z[ca + i] = v.re;
+            z[cb + i] = -v.im;
+        }
+        z[cb + imax] = 0.0;
         phase_dofs.push(imax);
     }
     Start {
@@ -59,7 +78,7 @@ pub fn initial_guess(prob: &HbProblem, u_static: &[f64], modes: &[StartMode], et
 
 /// Re φⱼ of mode j alone at amplitude η.
 fn real_part_at(
-    prob: &mut HbProblem,
+    prob: &mut dyn HarmonicBalance,
     u_static: &[f64],
     modes: &[StartMode],
     j: usize,
@@ -67,9 +86,9 @@ fn real_part_at(
 ) -> Option<f64> {
     let mut etas = vec![0.0; modes.len()];
     etas[j] = eta;
-    let st = initial_guess(prob, u_static, modes, &etas);
+    let st = initial_guess(&*prob, u_static, modes, &etas);
     let ev = prob.evaluate(&st.z, &st.omega, false);
-    describing_constraint(prob, &ev, &st.z, &st.omega, j, &modes[j].shape)
+    describing_constraint(&*prob, &ev, &st.z, &st.omega, j, &modes[j].shape)
         .ok()
         .map(|c| c.phi.re)
 }
@@ -78,7 +97,7 @@ fn real_part_at(
 /// logarithmic grid over [1e-4, 10]·`length`, refined by bisection; `None` if
 /// Re φⱼ does not change sign from + to − on the grid.
 pub fn estimate_eta(
-    prob: &mut HbProblem,
+    prob: &mut dyn HarmonicBalance,
     u_static: &[f64],
     modes: &[StartMode],
     j: usize,

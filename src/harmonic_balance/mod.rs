@@ -7,17 +7,23 @@
 //! coefficient result format ([`coefficients`]).
 
 pub mod aft;
+pub mod amplitude_control;
 pub mod coefficients;
 pub mod condense;
 pub mod constraint;
+pub mod gap_condensation;
 pub mod gchbm;
 pub mod harmonic_set;
 pub mod initialization;
+pub mod problem;
 pub mod residual;
 
+pub use amplitude_control::{amplitude_controlled, AmplitudeOptions, AmplitudeResult, AmplitudeStep};
 pub use coefficients::Coefficients;
 pub use condense::Partition;
+pub use gap_condensation::GapProblem;
 pub use gchbm::{polish, solve, GchbmOptions, Iteration, Solution, Start};
 pub use harmonic_set::{harmonic_count, harmonic_set};
 pub use initialization::{estimate_eta, initial_guess, StartMode};
+pub use problem::{Evaluation, HarmonicBalance};
 pub use residual::HbProblem;

@@ -14,6 +14,7 @@ use faer::c64;
 use super::aft::Aft;
 use super::condense::{condensed_harmonic, Partition};
 use super::harmonic_set::harmonic_set;
+use super::problem::{fundamental_row, row_frequencies, Evaluation, HarmonicBalance, ScalarIo};
 use crate::nonlinear::ForceElement;
 use crate::time_integration::SecondOrderSystem;
 
@@ -33,50 +34,6 @@ pub struct HbProblem<'a> {
     dtau: Vec<Vec<f64>>,
     /// E: the value of coefficient function c at sample s, row-major Ns × n_coef.
     pub basis: Vec<f64>,
-}
-
-/// A scalar-input element seen by the constraint: input δ = a·u_local − gap,
-/// local force b·f; `f` holds the coefficients of the scalar force f, and (with
-/// the Jacobian) `dfdz` its derivative with respect to the local displacement
-/// coefficients (row-major n_coef × (m·n_coef), column = local dof·n_coef + c)
-/// and `dfdw` with respect to ω (n_coef × p).
-pub struct ScalarIo {
-    /// Global dofs (for assembling the equivalent system).
-    pub dofs: Vec<usize>,
-    /// Their positions among the kept dofs (for indexing z).
-    pub zpos: Vec<usize>,
-    pub a: Vec<f64>,
-    pub b: Vec<f64>,
-    pub gap: f64,
-    pub f: Vec<f64>,
-    pub dfdz: Vec<f64>,
-    pub dfdw: Vec<f64>,
-    /// Hyper-time samples of the input δ, the scalar force f and its slope
-    /// df/dδ (for the sample-based linearizations).
-    pub delta_s: Vec<f64>,
-    pub f_s: Vec<f64>,
-    pub slope_s: Vec<f64>,
-    /// d²f/dδ² samples by a central difference of the exact slope (for the
-    /// sensitivity of the time-averaged tangent).
-    pub curvature_s: Vec<f64>,
-    /// Whether the law depends on velocities.
-    pub uses_velocity: bool,
-}
-
-/// Residual and optionally Jacobian blocks.
-pub struct Evaluation {
-    pub r: Vec<f64>,
-    /// ∂R/∂z (N × N), present when asked.
-    pub drdz: Option<Mat<f64>>,
-    /// ∂R/∂ω (N × p), present when asked.
-    pub drdw: Option<Mat<f64>>,
-    /// F̂_nl, per element: the element's local force coefficients
-    /// `[local dof][n_coef]`.
-    pub element_forces: Vec<Vec<Vec<f64>>>,
-    /// Per element, its scalar input/output structure (see [`ScalarIo`]).
-    pub element_io: Vec<ScalarIo>,
-    /// Scale of the relative residual J₁: max(‖F̂_out‖, ‖(K, ω²M, ωD) z‖, ‖F̂_nl‖).
-    pub scale: f64,
 }
 
 impl<'a> HbProblem<'a> {
@@ -164,7 +121,7 @@ impl<'a> HbProblem<'a> {
             let ch = condensed_harmonic(
                 self.sys,
                 &self.part,
-                w[h],
+                c64::new(0.0, w[h]),
                 (h == 0).then_some(&self.sys.f_out[..]),
             );
             for (l, &d) in self.part.linear.iter().enumerate() {
@@ -193,29 +150,17 @@ impl<'a> HbProblem<'a> {
 
     /// Row index in z of harmonic `r` (0 = constant), cosine or sine part.
     pub fn coef_index(r: usize, sine: bool) -> usize {
-        if r == 0 {
-            0
-        } else if sine {
-            2 * r
-        } else {
-            2 * r - 1
-        }
+        super::problem::coef_index(r, sine)
     }
 
     /// The row of harmonic eⱼ (the first harmonic of fundamental j).
     pub fn fundamental_row(&self, j: usize) -> usize {
-        self.harmonics
-            .iter()
-            .position(|k| k.iter().enumerate().all(|(i, &x)| x == i32::from(i == j)))
-            .expect("eⱼ is in every harmonic set with Nh ≥ 1")
+        fundamental_row(&self.harmonics, j)
     }
 
     /// k·ω of each harmonic row.
     fn frequencies(&self, omega: &[f64]) -> Vec<f64> {
-        self.harmonics
-            .iter()
-            .map(|k| k.iter().zip(omega).map(|(&a, &w)| a as f64 * w).sum())
-            .collect()
+        row_frequencies(&self.harmonics, omega)
     }
 
     /// Velocity coefficients of one scalar: Σⱼ ωⱼ ∂/∂τⱼ.
@@ -243,20 +188,40 @@ impl<'a> HbProblem<'a> {
 
     /// R(z, ω) and, with `jacobian`, ∂R/∂z and ∂R/∂ω.
     pub fn evaluate(&mut self, z: &[f64], omega: &[f64], jacobian: bool) -> Evaluation {
+        self.evaluate_growing(z, omega, &vec![0.0; self.p], jacobian)
+    }
+
+    /// R with growth rates σ (see [`super::amplitude_control`]): harmonic k has
+    /// the exponent λ_k = Σⱼ(|kⱼ|σⱼ + i·kⱼωⱼ); with the Jacobian, `drds` holds
+    /// ∂R/∂σ. σ = 0 is eq. (17).
+    pub fn evaluate_growing(
+        &mut self,
+        z: &[f64],
+        omega: &[f64],
+        sigma: &[f64],
+        jacobian: bool,
+    ) -> Evaluation {
         let (n, nc) = (self.n, self.n_coef);
         let big = self.len();
         let sys = self.sys;
         let w = self.frequencies(omega);
+        let growth = super::problem::row_growth(&self.harmonics, sigma);
         let mut r = vec![0.0; big];
         let mut drdz = jacobian.then(|| Mat::<f64>::zeros(big, big));
         let mut drdw = jacobian.then(|| Mat::<f64>::zeros(big, self.p));
+        let mut drds = jacobian.then(|| Mat::<f64>::zeros(big, self.p));
         // Linear part per harmonic through the (condensed) complex dynamic
         // stiffness: c = a − i·b, R_cos = Re(Z̃c), R_sin = −Im(Z̃c).
         let mut lin_norm = 0.0f64;
         let kept = &self.part.kept;
         for h in 0..self.harmonics.len() {
             let wk = w[h];
-            let ch = condensed_harmonic(sys, &self.part, wk, (h == 0).then_some(&sys.f_out[..]));
+            let ch = condensed_harmonic(
+                sys,
+                &self.part,
+                c64::new(growth[h], wk),
+                (h == 0).then_some(&sys.f_out[..]),
+            );
             let (ra, rb) = if h == 0 {
                 (0, None)
             } else {
@@ -294,18 +259,23 @@ impl<'a> HbProblem<'a> {
                 }
                 if h > 0 {
                     let rb = 2 * h;
+                    let js = drds.as_mut().expect("with the Jacobian");
                     for jf in 0..self.p {
                         let kj = self.harmonics[h][jf] as f64;
                         if kj == 0.0 {
                             continue;
                         }
                         for i in 0..n {
+                            // dZ/dλ·c; ∂λ/∂ωⱼ = i·kⱼ, ∂λ/∂σⱼ = |kⱼ|.
                             let mut dzc = c64::new(0.0, 0.0);
                             for j in 0..n {
                                 dzc += ch.dz[(i, j)] * c[j];
                             }
-                            jw[(ra * n + i, jf)] = kj * dzc.re;
-                            jw[(rb * n + i, jf)] = -kj * dzc.im;
+                            let dw = c64::new(0.0, kj) * dzc;
+                            jw[(ra * n + i, jf)] = dw.re;
+                            jw[(rb * n + i, jf)] = -dw.im;
+                            js[(ra * n + i, jf)] = kj.abs() * dzc.re;
+                            js[(rb * n + i, jf)] = -kj.abs() * dzc.im;
                         }
                     }
                 }
@@ -315,7 +285,6 @@ impl<'a> HbProblem<'a> {
         let ns = self.aft.n_samples();
         let vmat = jacobian.then(|| self.velocity_matrix(omega));
         let mut fnl_norm = 0.0f64;
-        let mut element_forces = Vec::new();
         let mut element_io = Vec::new();
         let elements: Vec<&dyn ForceElement> = sys.fnl.elements().iter().map(|e| e.as_ref()).collect();
         for e in elements {
@@ -372,6 +341,7 @@ impl<'a> HbProblem<'a> {
             let mut io = ScalarIo {
                 dofs: d.clone(),
                 zpos: zp.clone(),
+                weights: sa.clone(),
                 a: sa,
                 b: sb.clone(),
                 gap: sgap,
@@ -479,7 +449,6 @@ impl<'a> HbProblem<'a> {
                     .collect();
             }
             element_io.push(io);
-            element_forces.push(fcoef);
         }
         let load: f64 = sys.f_out.iter().map(|x| x * x).sum::<f64>().sqrt();
         let scale = load
@@ -490,9 +459,40 @@ impl<'a> HbProblem<'a> {
             r,
             drdz,
             drdw,
-            element_forces,
+            drds,
             element_io,
             scale,
         }
+    }
+}
+
+impl HarmonicBalance for HbProblem<'_> {
+    fn system(&self) -> &SecondOrderSystem {
+        self.sys
+    }
+    fn harmonics(&self) -> &[Vec<i32>] {
+        &self.harmonics
+    }
+    fn block(&self) -> usize {
+        self.n
+    }
+    fn basis(&self) -> &[f64] {
+        &self.basis
+    }
+    fn evaluate_growing(&mut self, z: &[f64], omega: &[f64], sigma: &[f64], jacobian: bool) -> Evaluation {
+        HbProblem::evaluate_growing(self, z, omega, sigma, jacobian)
+    }
+    fn recover(&mut self, z: &[f64], omega: &[f64]) -> Vec<f64> {
+        HbProblem::recover(self, z, omega)
+    }
+    fn restrict(&self, full: &[f64]) -> Vec<f64> {
+        let nf = self.sys.dofs();
+        let mut z = vec![0.0; self.len()];
+        for c in 0..self.n_coef {
+            for (i, &d) in self.part.kept.iter().enumerate() {
+                z[c * self.n + i] = full[c * nf + d];
+            }
+        }
+        z
     }
 }

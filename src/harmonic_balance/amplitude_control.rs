@@ -1,0 +1,338 @@
+//! Amplitude-controlled Newton: the globalization that brings the eq. (38)
+//! start to the steady state before the GCHBM least-squares solve (ours; the
+//! paper starts its solver from eq. 38 directly).
+//!
+//! A least-squares solve from eq. (38) can fall into the trivial solution
+//! (R = 0 with every harmonic zero, only J₂ violated) or into the basin of
+//! another cycle; it did on the lumped models once the problem was condensed
+//! onto the contact gaps. Here the amplitude of each fundamental is held
+//! instead of being an unknown, which excludes the trivial solution by
+//! construction, and a growth rate σⱼ per fundamental takes its place (the
+//! complex nonlinear mode of Laxalde & Thouverez, extended to p fundamentals):
+//! harmonic k is evaluated at the exponent λ_k = Σⱼ(|kⱼ|σⱼ + i·kⱼωⱼ),
+//!
+//!   R_σ(z, ω, σ) = 0,   z[sin, eⱼ, iⱼ] = 0 (phase),   z[cos, eⱼ, iⱼ] = Aⱼ (amplitude),
+//!
+//! a square system in (z, ω, σ) solved by Newton. σⱼ(A) is the rate at which
+//! the cycle of amplitudes A would grow: positive below the limit cycle (the
+//! unstable mode grows), negative above, the nonlinear counterpart of Re φⱼ.
+//! At small A it is the CEA's real part. The outer iteration drives σ(A) to 0:
+//! a Newton step in the p amplitudes with dσ/dA from the implicit function
+//! theorem on the same factorization, safeguarded so that an amplitude whose
+//! cycle still grows is never decreased (and one that decays never
+//! increased), and limited to a factor of 2 per step. At σ = 0 the point is an
+//! exact harmonic-balance solution (eq. 17).
+
+use faer::linalg::solvers::Solve;
+use faer::{Col, Mat};
+
+use super::gchbm::Start;
+use super::problem::HarmonicBalance;
+
+/// Settings of the amplitude-controlled Newton.
+#[derive(Clone, Debug)]
+pub struct AmplitudeOptions {
+    /// Inner Newton: converged when ‖R_ξ‖/scale is below this.
+    pub tol: f64,
+    /// Outer: converged when maxⱼ |σⱼ|/ωⱼ is below this.
+    pub sigma_tol: f64,
+    pub max_inner: usize,
+    pub max_outer: usize,
+    /// The first inner solve is at this fraction of the start's amplitudes.
+    pub initial_fraction: f64,
+}
+
+impl Default for AmplitudeOptions {
+    fn default() -> Self {
+        AmplitudeOptions {
+            tol: 1e-10,
+            sigma_tol: 1e-10,
+            max_inner: 30,
+            max_outer: 60,
+            initial_fraction: 0.1,
+        }
+    }
+}
+
+/// One outer step of the history.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AmplitudeStep {
+    pub amplitudes: Vec<f64>,
+    /// Growth rates σⱼ [1/s].
+    pub sigma: Vec<f64>,
+    pub frequencies_hz: Vec<f64>,
+    pub inner_iterations: usize,
+}
+
+/// The outcome: the start for the GCHBM solve.
+#[derive(Clone, Debug)]
+pub struct AmplitudeResult {
+    pub converged: bool,
+    pub start: Start,
+    pub history: Vec<AmplitudeStep>,
+    pub diagnosis: String,
+}
+
+struct Inner {
+    z: Vec<f64>,
+    omega: Vec<f64>,
+    sigma: Vec<f64>,
+    /// dσ/dA (p × p).
+    dsigma: Mat<f64>,
+    iterations: usize,
+}
+
+/// Indices (cos, sin) in z of the phase unknown of fundamental j.
+fn phase_indices(prob: &dyn HarmonicBalance, start: &Start, j: usize) -> (usize, usize) {
+    let n = prob.block();
+    let r = prob.fundamental_row(j);
+    (
+        (2 * r - 1) * n + start.phase_dofs[j],
+        2 * r * n + start.phase_dofs[j],
+    )
+}
+
+/// Newton on R_σ = 0 at fixed amplitudes, from (z, ω, σ).
+#[allow(clippy::too_many_arguments)]
+fn inner_solve(
+    prob: &mut dyn HarmonicBalance,
+    start: &Start,
+    amps: &[f64],
+    mut z: Vec<f64>,
+    mut omega: Vec<f64>,
+    mut sigma: Vec<f64>,
+    opt: &AmplitudeOptions,
+) -> Option<Inner> {
+    let nz = prob.len();
+    let p = prob.p();
+    let dim = nz + 2 * p;
+    let idx: Vec<(usize, usize)> = (0..p).map(|j| phase_indices(&*prob, start, j)).collect();
+    for j in 0..p {
+        z[idx[j].0] = amps[j];
+        z[idx[j].1] = 0.0;
+    }
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for it in 0..opt.max_inner {
+        let ev = prob.evaluate_growing(&z, &omega, &sigma, true);
+        let rel = norm(&ev.r) / ev.scale;
+        if !rel.is_finite() {
+            return None;
+        }
+        let (jz, jw, js) = (ev.drdz.as_ref()?, ev.drdw.as_ref()?, ev.drds.as_ref()?);
+        let mut a = Mat::<f64>::zeros(dim, dim);
+        for row in 0..nz {
+            for c in 0..nz {
+                a[(row, c)] = jz[(row, c)];
+            }
+            for c in 0..p {
+                a[(row, nz + c)] = jw[(row, c)];
+                a[(row, nz + p + c)] = js[(row, c)];
+            }
+        }
+        for j in 0..p {
+            a[(nz + j, idx[j].1)] = 1.0;
+            a[(nz + p + j, idx[j].0)] = 1.0;
+        }
+        let lu = a.partial_piv_lu();
+        if rel < opt.tol {
+            // dx/dA: J dx = e (amplitude rows), so column j of dσ/dA.
+            let mut e = Mat::<f64>::zeros(dim, p);
+            for j in 0..p {
+                e[(nz + p + j, j)] = 1.0;
+            }
+            let sens = lu.solve(&e);
+            let dsigma = Mat::from_fn(p, p, |r, c| sens[(nz + p + r, c)]);
+            if dsigma.col_iter().any(|c| c.iter().any(|v| !v.is_finite())) {
+                return None;
+            }
+            return Some(Inner {
+                z,
+                omega,
+                sigma,
+                dsigma,
+                iterations: it,
+            });
+        }
+        let rhs = Col::<f64>::from_fn(dim, |q| if q < nz { -ev.r[q] } else { 0.0 });
+        let step = lu.solve(&rhs);
+        if step.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        // Backtracking on ‖R_σ‖.
+        let mut t = 1.0;
+        let base = norm(&ev.r);
+        loop {
+            let zt: Vec<f64> = (0..nz).map(|q| z[q] + t * step[q]).collect();
+            let wt: Vec<f64> = (0..p).map(|j| omega[j] + t * step[nz + j]).collect();
+            let st: Vec<f64> = (0..p).map(|j| sigma[j] + t * step[nz + p + j]).collect();
+            if wt.iter().all(|w| *w > 0.0) {
+                let rt = prob.evaluate_growing(&zt, &wt, &st, false).r;
+                if norm(&rt) < base {
+                    z = zt;
+                    omega = wt;
+                    sigma = st;
+                    break;
+                }
+            }
+            t *= 0.5;
+            if t < 1e-4 {
+                return None;
+            }
+        }
+    }
+    None
+}
+
+/// Brings `start` (an eq. 38 start) to the harmonic-balance solution with
+/// σ = 0 by amplitude-controlled Newton. On failure the result carries the best
+/// point reached (the start itself if nothing converged) and why.
+pub fn amplitude_controlled(
+    prob: &mut dyn HarmonicBalance,
+    start: &Start,
+    opt: &AmplitudeOptions,
+) -> AmplitudeResult {
+    let p = prob.p();
+    let n = prob.block();
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let target: Vec<f64> = (0..p)
+        .map(|j| start.z[phase_indices(&*prob, start, j).0])
+        .collect();
+    let mut history = Vec::new();
+    let fail = |history: Vec<AmplitudeStep>, why: String| AmplitudeResult {
+        converged: false,
+        start: start.clone(),
+        history,
+        diagnosis: why,
+    };
+    if target.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
+        return fail(history, "the start has no amplitude on a fundamental".into());
+    }
+    // First point: a small cycle, nearly the linear mode.
+    let mut amps: Vec<f64> = target.iter().map(|a| a * opt.initial_fraction).collect();
+    let (mut lo, mut hi) = (vec![0.0f64; p], vec![f64::INFINITY; p]);
+    let rows: Vec<usize> = (0..p).map(|j| prob.fundamental_row(j)).collect();
+    let scaled = |z: &[f64], from: &[f64], to: &[f64]| -> Vec<f64> {
+        // Harmonic part of the fundamentals' rows scaled by to/from; a start.
+        let mut out = z.to_vec();
+        for j in 0..p {
+            let r = rows[j];
+            let f = to[j] / from[j];
+            for c in [2 * r - 1, 2 * r] {
+                for i in 0..n {
+                    out[c * n + i] *= f;
+                }
+            }
+        }
+        out
+    };
+    let z0 = scaled(&start.z, &target, &amps);
+    let mut cur = match inner_solve(prob, start, &amps, z0, start.omega.clone(), vec![0.0; p], opt) {
+        Some(c) => c,
+        None => {
+            return fail(
+                history,
+                "the small-amplitude cycle did not converge (the start's mode may not be unstable)".into(),
+            )
+        }
+    };
+    for _ in 0..opt.max_outer {
+        history.push(AmplitudeStep {
+            amplitudes: amps.clone(),
+            sigma: cur.sigma.clone(),
+            frequencies_hz: cur.omega.iter().map(|w| w / two_pi).collect(),
+            inner_iterations: cur.iterations,
+        });
+        if cur
+            .sigma
+            .iter()
+            .zip(&cur.omega)
+            .all(|(s, w)| (s / w).abs() < opt.sigma_tol)
+        {
+            let mut st = start.clone();
+            st.z = cur.z;
+            st.omega = cur.omega;
+            return AmplitudeResult {
+                converged: true,
+                start: st,
+                history,
+                diagnosis: "converged".into(),
+            };
+        }
+        // Brackets: per amplitude, the largest seen with a growing cycle and
+        // the smallest with a decaying one.
+        for j in 0..p {
+            if cur.sigma[j] > 0.0 {
+                lo[j] = lo[j].max(amps[j]);
+            } else {
+                hi[j] = hi[j].min(amps[j]);
+            }
+        }
+        // Safeguarded Newton step on σ(A) = 0: at most a factor of 2 per
+        // amplitude, inside the bracket (else its geometric midpoint).
+        let rhs = Col::<f64>::from_fn(p, |j| -cur.sigma[j]);
+        let newton: Vec<f64> = cur.dsigma.partial_piv_lu().solve(&rhs).iter().copied().collect();
+        let mut da = vec![0.0; p];
+        for j in 0..p {
+            let grows = cur.sigma[j] > 0.0;
+            let mut want = amps[j] + newton[j];
+            if !want.is_finite() || (grows && want <= amps[j]) || (!grows && want >= amps[j]) {
+                // The Newton step points the wrong way (σ is not monotone here).
+                want = if grows { 2.0 * amps[j] } else { 0.5 * amps[j] };
+            }
+            want = want.clamp(0.5 * amps[j], 2.0 * amps[j]);
+            // Brackets are exact for p = 1 only (with p > 1 the other amplitudes move).
+            if p == 1 && lo[j] > 0.0 && hi[j].is_finite() && !(want > lo[j] && want < hi[j]) {
+                want = (lo[j] * hi[j]).sqrt();
+            }
+            da[j] = want - amps[j];
+        }
+        let ratio = 1.0;
+        let mut t = ratio;
+        let mut next = None;
+        // With p > 1, a step must also reduce the merit Σ(σⱼ/ωⱼ)².
+        let merit = |c: &Inner| {
+            c.sigma
+                .iter()
+                .zip(&c.omega)
+                .map(|(s, w)| (s / w).powi(2))
+                .sum::<f64>()
+        };
+        let m0 = merit(&cur);
+        for _ in 0..12 {
+            let trial: Vec<f64> = (0..p).map(|j| amps[j] + t * da[j]).collect();
+            let zt = scaled(&cur.z, &amps, &trial);
+            if let Some(c) = inner_solve(prob, start, &trial, zt, cur.omega.clone(), cur.sigma.clone(), opt) {
+                if p == 1 || cur.sigma.iter().all(|s| *s > 0.0) || merit(&c) < m0 {
+                    next = Some((trial, c));
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        match next {
+            Some((a, c)) => {
+                amps = a;
+                cur = c;
+            }
+            None => {
+                let why = if p > 1 && cur.sigma.iter().any(|s| *s > 0.0) && cur.sigma.iter().any(|s| *s < 0.0)
+                {
+                    format!(
+                        "no {p}-frequency solution near the start: the growth rates stall at σ = {:?} 1/s (one mode suppresses the other: try fewer modes)",
+                        cur.sigma
+                    )
+                } else {
+                    "the cycle could not be continued in amplitude (a fold, or Nh too small)".into()
+                };
+                return fail(history, why);
+            }
+        }
+        if amps.iter().zip(&target).any(|(a, t)| *a < 1e-6 * t) {
+            return fail(history, "mode vanished: its amplitude went to zero".into());
+        }
+    }
+    fail(
+        history,
+        format!("σ not driven to 0 in {} amplitude steps", opt.max_outer),
+    )
+}
