@@ -63,6 +63,25 @@ fn jacobian_error(prob: &mut dyn HarmonicBalance, z: &[f64], omega: &[f64]) -> f
     worst
 }
 
+/// The eq. (38) start at amplitude `eta`, every unknown moved by up to
+/// `noise`·max|z| (seeded), away from the symmetric start.
+fn perturbed_start(
+    sys: &SecondOrderSystem,
+    u0: &[f64],
+    prob: &dyn HarmonicBalance,
+    eta: f64,
+    seed: u64,
+    noise: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let (mut z, omega, _) = contact_problem_start(sys, u0, prob, eta);
+    let mut rng = Rng(seed);
+    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for v in z.iter_mut() {
+        *v += noise * zmax * rng.next();
+    }
+    (z, omega)
+}
+
 fn contact_problem_start(
     sys: &SecondOrderSystem,
     u0: &[f64],
@@ -83,12 +102,7 @@ fn residual_jacobian_matches_finite_differences_on_the_contact_model() {
     let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
     let mut prob = HbProblem::new(&sys, 2, 3, 16);
     // A large amplitude so that contacts open over part of the torus.
-    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 1e-3);
-    let mut rng = Rng(7);
-    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for v in z.iter_mut() {
-        *v += 1e-4 * zmax * rng.next();
-    }
+    let (z, omega) = perturbed_start(&sys, &st.u, &prob, 1e-3, 7, 1e-4);
     let err = jacobian_error(&mut prob, &z, &omega);
     assert!(err < 1e-5, "relative Jacobian error {err:e}");
 }
@@ -298,12 +312,7 @@ fn condensed_jacobian_matches_finite_differences() {
     let part = squeal::harmonic_balance::Partition::new(7, &model.nonlinear_dof_list());
     assert_eq!(part.linear, vec![6]);
     let mut prob = HbProblem::condensed(&sys, 2, 3, 16, part);
-    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 1e-3);
-    let mut rng = Rng(5);
-    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for v in z.iter_mut() {
-        *v += 1e-4 * zmax * rng.next();
-    }
+    let (z, omega) = perturbed_start(&sys, &st.u, &prob, 1e-3, 5, 1e-4);
     let err = jacobian_error(&mut prob, &z, &omega);
     assert!(err < 1e-5, "relative Jacobian error {err:e}");
 }
@@ -442,12 +451,7 @@ fn gap_condensed_jacobian_matches_finite_differences() {
     let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
     let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
     let mut prob = GapProblem::new(&sys, 2, 3, 16, &st.u).unwrap();
-    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 1e-3);
-    let mut rng = Rng(9);
-    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for v in z.iter_mut() {
-        *v += 1e-2 * zmax * rng.next();
-    }
+    let (z, omega) = perturbed_start(&sys, &st.u, &prob, 1e-3, 9, 1e-2);
     let err = jacobian_error(&mut prob, &z, &omega);
     assert!(err < 1e-5, "relative Jacobian error {err:e}");
 }
@@ -461,12 +465,7 @@ fn gap_jacobian_on_hoffmann_with_opening_contact() {
     let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
     let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
     let mut prob = GapProblem::new(&sys, 1, 10, 64, &st.u).unwrap();
-    let (mut z, omega, _) = contact_problem_start(&sys, &st.u, &prob, 3e-3);
-    let mut rng = Rng(4);
-    let zmax = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for v in z.iter_mut() {
-        *v += 1e-2 * zmax * rng.next();
-    }
+    let (z, omega) = perturbed_start(&sys, &st.u, &prob, 3e-3, 4, 1e-2);
     let err = jacobian_error(&mut prob, &z, &omega);
     assert!(err < 1e-5, "relative Jacobian error {err:e}");
 }

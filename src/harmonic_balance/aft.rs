@@ -164,6 +164,23 @@ impl Aft {
         self.n_samples
     }
 
+    /// E, row-major n_samples × n_coef: the value of coefficient function c at
+    /// sample s (the samples of each unit coefficient vector).
+    pub fn basis(&mut self) -> Vec<f64> {
+        let (ns, nc) = (self.n_samples(), self.n_coef());
+        let mut basis = vec![0.0; ns * nc];
+        let (mut unit, mut col) = (vec![0.0; nc], vec![0.0; ns]);
+        for c in 0..nc {
+            unit.fill(0.0);
+            unit[c] = 1.0;
+            self.to_samples(&unit, &mut col);
+            for s in 0..ns {
+                basis[s * nc + c] = col[s];
+            }
+        }
+        basis
+    }
+
     /// Coefficients → samples (inverse p-D FFT, eq. 23 left arrow). `c.len() == n_coef()`,
     /// `x.len() == n_samples()`, samples ordered as in [`Aft::tau`].
     pub fn to_samples(&mut self, c: &[f64], x: &mut [f64]) {

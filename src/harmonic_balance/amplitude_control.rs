@@ -286,8 +286,7 @@ pub fn amplitude_controlled(
             }
             da[j] = want - amps[j];
         }
-        let ratio = 1.0;
-        let mut t = ratio;
+        let mut t = 1.0;
         let mut next = None;
         // With p > 1, a step must also reduce the merit Σ(σⱼ/ωⱼ)².
         let merit = |c: &Inner| {

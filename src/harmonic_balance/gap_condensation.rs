@@ -192,17 +192,7 @@ impl<'a> GapProblem<'a> {
         let harmonics = harmonic_set(p, nh);
         let n_coef = 2 * harmonics.len() - 1;
         let mut aft = Aft::new(&harmonics, n_tau);
-        let ns = aft.n_samples();
-        let mut basis = vec![0.0; ns * n_coef];
-        let (mut unit, mut col) = (vec![0.0; n_coef], vec![0.0; ns]);
-        for c in 0..n_coef {
-            unit.fill(0.0);
-            unit[c] = 1.0;
-            aft.to_samples(&unit, &mut col);
-            for s in 0..ns {
-                basis[s * n_coef + c] = col[s];
-            }
-        }
+        let basis = aft.basis();
         Ok(GapProblem {
             sys,
             p,
@@ -264,23 +254,37 @@ impl<'a> GapProblem<'a> {
             .collect()
     }
 
-    /// Samples δ of element i, its force and slope; returns the coefficient
-    /// vector of the remainder r = f − kδ and the samples.
-    fn element_samples(&mut self, i: usize, delta: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    /// The AFT of element i at the gap coefficients z: samples of δ, f and
+    /// df/dδ, and the coefficients f̂ and r̂ = f̂ − kδ̂.
+    fn element_aft(&mut self, i: usize, z: &[f64]) -> ElementAft {
+        let (ng, nc) = (self.gaps(), self.n_coef);
         let ns = self.aft.n_samples();
-        let mut ds = vec![0.0; ns];
-        self.aft.to_samples(delta, &mut ds);
+        let delta: Vec<f64> = (0..nc).map(|c| z[c * ng + i]).collect();
+        let mut delta_s = vec![0.0; ns];
+        self.aft.to_samples(&delta, &mut delta_s);
         let e = self.sys.fnl.elements()[i].as_ref();
         let el = &self.elements[i];
-        let mut fs = vec![0.0; ns];
-        let mut ss = vec![0.0; ns];
-        for s in 0..ns {
-            let (f, k) = law(e, el, ds[s]);
-            fs[s] = f;
-            ss[s] = k;
+        let (f_s, slope_s): (Vec<f64>, Vec<f64>) = delta_s.iter().map(|&d| law(e, el, d)).unzip();
+        let mut fhat = vec![0.0; nc];
+        self.aft.to_coefficients(&f_s, &mut fhat);
+        let rhat = fhat.iter().zip(&delta).map(|(f, d)| f - el.k_ref * d).collect();
+        ElementAft {
+            delta_s,
+            f_s,
+            slope_s,
+            fhat,
+            rhat,
         }
-        (ds, fs, ss)
     }
+}
+
+/// One element's AFT (see [`GapProblem::element_aft`]).
+struct ElementAft {
+    delta_s: Vec<f64>,
+    f_s: Vec<f64>,
+    slope_s: Vec<f64>,
+    fhat: Vec<f64>,
+    rhat: Vec<f64>,
 }
 
 /// The scalar law f(δ) and df/dδ of an element through its local interface.
@@ -321,18 +325,19 @@ impl HarmonicBalance for GapProblem<'_> {
         let rows = self.harmonics.len();
         let dynamic = self.dynamic(omega, sigma, jacobian);
         // Per element: δ coefficients, r̂ = f̂ − kδ̂ and (with the Jacobian) G − kI.
-        let mut rhat = vec![vec![0.0; nc]; ng];
+        let mut rhat = Vec::with_capacity(ng);
         let mut grad: Vec<Vec<f64>> = Vec::new();
         let mut element_io = Vec::with_capacity(ng);
         for i in 0..ng {
-            let delta: Vec<f64> = (0..nc).map(|c| z[c * ng + i]).collect();
-            let (ds, fs, ss) = self.element_samples(i, &delta);
-            let mut fhat = vec![0.0; nc];
-            self.aft.to_coefficients(&fs, &mut fhat);
+            let ElementAft {
+                delta_s: ds,
+                f_s: fs,
+                slope_s: ss,
+                fhat,
+                rhat: ri,
+            } = self.element_aft(i, z);
+            rhat.push(ri);
             let k = self.elements[i].k_ref;
-            for c in 0..nc {
-                rhat[i][c] = fhat[c] - k * delta[c];
-            }
             let mut g = Vec::new();
             let mut curvature = Vec::new();
             if jacobian {
@@ -466,16 +471,7 @@ impl HarmonicBalance for GapProblem<'_> {
     fn recover(&mut self, z: &[f64], omega: &[f64]) -> Vec<f64> {
         let (ng, nc) = (self.gaps(), self.n_coef);
         let n = self.sys.dofs();
-        let mut rhat = vec![vec![0.0; nc]; ng];
-        for (i, rh) in rhat.iter_mut().enumerate() {
-            let delta: Vec<f64> = (0..nc).map(|c| z[c * ng + i]).collect();
-            let (_, fs, _) = self.element_samples(i, &delta);
-            self.aft.to_coefficients(&fs, rh);
-            let k = self.elements[i].k_ref;
-            for c in 0..nc {
-                rh[c] -= k * delta[c];
-            }
-        }
+        let rhat: Vec<Vec<f64>> = (0..ng).map(|i| self.element_aft(i, z).rhat).collect();
         let mut full = vec![0.0; nc * n];
         for d in 0..n {
             let mut v = self.stat.y[d];

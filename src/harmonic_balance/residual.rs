@@ -60,17 +60,7 @@ impl<'a> HbProblem<'a> {
         let harmonics = harmonic_set(p, nh);
         let n_coef = 2 * harmonics.len() - 1;
         let mut aft = Aft::new(&harmonics, n_tau);
-        let ns = aft.n_samples();
-        let mut basis = vec![0.0; ns * n_coef];
-        let (mut unit, mut col) = (vec![0.0; n_coef], vec![0.0; ns]);
-        for c in 0..n_coef {
-            unit.fill(0.0);
-            unit[c] = 1.0;
-            aft.to_samples(&unit, &mut col);
-            for s in 0..ns {
-                basis[s * n_coef + c] = col[s];
-            }
-        }
+        let basis = aft.basis();
         let mut dtau = Vec::new();
         for j in 0..p {
             let mut m = vec![0.0; n_coef * n_coef];
