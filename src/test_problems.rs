@@ -117,3 +117,118 @@ pub fn circle_oscillator(epsilon: f64, omega: f64) -> SecondOrderSystem {
 /// Two uncoupled van der Pol oscillators ω = (1, √2), ε = 0.1: a p = 2 torus
 /// with Ω = (0.9993755534, 1.4137718163) (SPEC §6).
 pub const TWO_VDP_OMEGA: [f64; 2] = [0.9993755534, 1.4137718163];
+
+/// Two Hoffmann-type pads, each pressed onto its own rigid sliding counterface,
+/// with their tangential dofs coupled by a spring `kc` (4 dofs: pad A x = 0,
+/// y = 1, pad B x = 2, y = 3). Each pad flutters from its own Hopf point at its
+/// own frequency; with a weak `kc` the two limit cycles persist together as a
+/// stable 2-torus, the quasi-periodic reference case of the GCHBM (p = 2). The
+/// friction coefficient is `a.mu`.
+pub fn coupled_pads(
+    a: &crate::model::examples::HoffmannParams,
+    b: &crate::model::examples::HoffmannParams,
+    kc: f64,
+) -> crate::model::Model {
+    use crate::model::{Damping, Model};
+    let (ma, mb) = (a.model(), b.model());
+    let n = 4;
+    let block = |m: &Mat<f64>, o: &Mat<f64>| {
+        Mat::from_fn(n, n, |i, j| match (i / 2, j / 2) {
+            (0, 0) => m[(i, j)],
+            (1, 1) => o[(i - 2, j - 2)],
+            _ => 0.0,
+        })
+    };
+    let mut k = block(&ma.stiffness, &mb.stiffness);
+    k[(0, 0)] += kc;
+    k[(2, 2)] += kc;
+    k[(0, 2)] -= kc;
+    k[(2, 0)] -= kc;
+    let mut contacts = ma.contacts.clone();
+    contacts.extend(mb.contacts.iter().map(|c| crate::model::Contact {
+        pad_normal: c.pad_normal + 2,
+        pad_tangent: c.pad_tangent + 2,
+        ..c.clone()
+    }));
+    Model {
+        name: "coupled-pads".into(),
+        mass: block(&ma.mass, &mb.mass),
+        stiffness: k,
+        damping: Damping::Matrix(block(&ma.damping_matrix(), &mb.damping_matrix())),
+        load: vec![(1, a.load), (3, b.load)],
+        mu: a.mu,
+        contacts,
+        nonlinear_dofs: None,
+    }
+}
+
+/// A deterministic generator of uniform numbers (SplitMix64), for test models
+/// generated from a seed.
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// The next number in [0, 1).
+    pub fn next_unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A number uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_unit()
+    }
+}
+
+/// A Hoffmann pad with parameters drawn around the default (contact with cubic
+/// hardening that opens over part of a cycle), at `mu_factor` times its damped
+/// flutter onset. Used to generate contact models that are not in the repo.
+pub fn random_hoffmann(rng: &mut SplitMix, mu_factor: f64) -> crate::model::examples::HoffmannParams {
+    let mut p = crate::model::examples::HoffmannParams {
+        m: rng.range(0.6, 1.6),
+        k1: rng.range(0.8e5, 1.2e5),
+        k2: rng.range(4.0e4, 6.0e4),
+        k3: rng.range(0.8e5, 1.2e5),
+        alpha1: rng.range(15.0, 25.0).to_radians(),
+        alpha2: rng.range(155.0, 165.0).to_radians(),
+        c: rng.range(1.0, 3.0),
+        knl: rng.range(2e9, 8e9),
+        load: rng.range(60.0, 140.0),
+        mu: 0.0,
+    };
+    p.mu = mu_factor * p.critical_mu_damped();
+    p
+}
+
+/// Number of unstable modes of `model` linearized about its static state at
+/// `mu` (0 if the statics fail).
+pub fn unstable_count(model: &crate::model::Model, mu: f64) -> usize {
+    let Ok(st) = crate::statics::solve_static(model, mu, &crate::statics::StaticOptions::default()) else {
+        return 0;
+    };
+    let Some(sys) = SecondOrderSystem::from_model(model, mu) else {
+        return 0;
+    };
+    crate::harmonic_balance::initialization::unstable_modes(&sys, &st.u).map_or(0, |m| m.len())
+}
+
+/// The smallest μ in [lo, hi] (to 1e-6) from which `count` modes are
+/// unstable, by bisection (assumes the count grows with μ, as on the
+/// generated models); `None` if fewer are unstable at `hi`.
+pub fn onset(model: &crate::model::Model, count: usize, lo: f64, hi: f64) -> Option<f64> {
+    if unstable_count(model, hi) < count {
+        return None;
+    }
+    let (mut a, mut b) = (lo, hi);
+    while b - a > 1e-6 {
+        let m = 0.5 * (a + b);
+        if unstable_count(model, m) >= count {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    Some(b)
+}

@@ -544,7 +544,13 @@ fn amplitude_control_reaches_the_same_cycle_on_every_condensation_level() {
         // σ starts at the CEA real part and ends at 0.
         let first = &ac.history[0];
         assert!(first.sigma[0] > 0.0);
-        assert!(ac.history.last().unwrap().sigma[0].abs() < 1e-8);
+        let last = ac.history.last().unwrap();
+        let w_last = last.frequencies_hz[0] * std::f64::consts::TAU;
+        assert!(
+            last.sigma[0].abs() / w_last < AmplitudeOptions::default().sigma_tol,
+            "σ = {} at ω = {w_last}",
+            last.sigma[0]
+        );
         let sol = solve(&mut **prob, &ac.start, &GchbmOptions::default());
         assert!(sol.converged, "{}", sol.diagnosis);
         assert!(

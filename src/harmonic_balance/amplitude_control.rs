@@ -20,13 +20,15 @@
 //! a Newton step in the p amplitudes with dσ/dA from the implicit function
 //! theorem on the same factorization, safeguarded so that an amplitude whose
 //! cycle still grows is never decreased (and one that decays never
-//! increased), and limited to a factor of 2 per step. At σ = 0 the point is an
+//! increased), and limited to a factor of 2 per step; a step whose σ is far
+//! from its linear prediction has jumped to another branch and is halved. At σ = 0 the point is an
 //! exact harmonic-balance solution (eq. 17).
 
 use faer::linalg::solvers::Solve;
 use faer::{Col, Mat};
 
 use super::gchbm::Start;
+use super::growth_branch::{continue_to_steady_state, BranchOptions, BranchPoint};
 use super::problem::HarmonicBalance;
 
 /// Settings of the amplitude-controlled Newton.
@@ -73,6 +75,7 @@ pub struct AmplitudeResult {
     pub diagnosis: String,
 }
 
+#[derive(Clone)]
 struct Inner {
     z: Vec<f64>,
     omega: Vec<f64>,
@@ -183,6 +186,27 @@ fn inner_solve(
     None
 }
 
+/// How far the growth rates of `next` (reached by the amplitude step `step`
+/// from `cur`) are from their linear prediction σ + (dσ/dA)·ΔA, relative to
+/// the size of the change: about 0 along a smooth branch, about 1 when the
+/// inner Newton has jumped to another solution at the same amplitudes (seen on
+/// lumped contact models: from the squeal cycle to a bouncing one, with the
+/// contact open over most of the period). Such a step is halved.
+fn prediction_error(cur: &Inner, next: &Inner, step: &[f64]) -> f64 {
+    let p = step.len();
+    let (mut err, mut size) = (0.0f64, 0.0f64);
+    for r in 0..p {
+        let lin: f64 = (0..p).map(|c| cur.dsigma[(r, c)] * step[c]).sum();
+        err += (next.sigma[r] - cur.sigma[r] - lin).powi(2);
+        size += cur.sigma[r].powi(2) + next.sigma[r].powi(2) + lin * lin;
+    }
+    if size == 0.0 {
+        0.0
+    } else {
+        (err / size).sqrt()
+    }
+}
+
 /// Brings `start` (an eq. 38 start) to the harmonic-balance solution with
 /// σ = 0 by amplitude-controlled Newton. On failure the result carries the best
 /// point reached (the start itself if nothing converged) and why.
@@ -235,7 +259,41 @@ pub fn amplitude_controlled(
             )
         }
     };
+    // The last point whose cycle still grows (p = 1): where the arclength
+    // continuation starts if the amplitude stepping fails.
+    let mut last_growing: Option<Inner> = None;
+    let past_fold =
+        |prob: &mut dyn HarmonicBalance, g: &Option<Inner>, mut history: Vec<AmplitudeStep>, why: String| {
+            if let (1, Some(g)) = (p, g) {
+                let from = BranchPoint {
+                    z: g.z.clone(),
+                    omega: g.omega[0],
+                    sigma: g.sigma[0],
+                };
+                if let Some(pt) = continue_to_steady_state(
+                    prob,
+                    start.phase_dofs[0],
+                    &from,
+                    &BranchOptions::default(),
+                    &mut history,
+                ) {
+                    let mut st = start.clone();
+                    st.z = pt.z;
+                    st.omega = vec![pt.omega];
+                    return AmplitudeResult {
+                        converged: true,
+                        start: st,
+                        history,
+                        diagnosis: format!("converged by arclength continuation past a fold ({why})"),
+                    };
+                }
+            }
+            fail(history, why)
+        };
     for _ in 0..opt.max_outer {
+        if cur.sigma.iter().all(|s| *s > 0.0) {
+            last_growing = Some(cur.clone());
+        }
         history.push(AmplitudeStep {
             amplitudes: amps.clone(),
             sigma: cur.sigma.clone(),
@@ -297,11 +355,15 @@ pub fn amplitude_controlled(
                 .sum::<f64>()
         };
         let m0 = merit(&cur);
-        for _ in 0..12 {
+        for halving in 0..12 {
             let trial: Vec<f64> = (0..p).map(|j| amps[j] + t * da[j]).collect();
             let zt = scaled(&cur.z, &amps, &trial);
             if let Some(c) = inner_solve(prob, start, &trial, zt, cur.omega.clone(), cur.sigma.clone(), opt) {
-                if p == 1 || cur.sigma.iter().all(|s| *s > 0.0) || merit(&c) < m0 {
+                let step: Vec<f64> = (0..p).map(|j| t * da[j]).collect();
+                // The shortest steps are taken as they come (a kink of σ(A)
+                // where a contact starts to open cannot be resolved further).
+                let same_branch = halving >= 10 || prediction_error(&cur, &c, &step) <= 0.5;
+                if same_branch && (p == 1 || cur.sigma.iter().all(|s| *s > 0.0) || merit(&c) < m0) {
                     next = Some((trial, c));
                     break;
                 }
@@ -323,15 +385,13 @@ pub fn amplitude_controlled(
                 } else {
                     "the cycle could not be continued in amplitude (a fold, or Nh too small)".into()
                 };
-                return fail(history, why);
+                return past_fold(prob, &last_growing, history, why);
             }
         }
         if amps.iter().zip(&target).any(|(a, t)| *a < 1e-6 * t) {
             return fail(history, "mode vanished: its amplitude went to zero".into());
         }
     }
-    fail(
-        history,
-        format!("σ not driven to 0 in {} amplitude steps", opt.max_outer),
-    )
+    let why = format!("σ not driven to 0 in {} amplitude steps", opt.max_outer);
+    past_fold(prob, &last_growing, history, why)
 }

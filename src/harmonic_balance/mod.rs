@@ -3,8 +3,9 @@
 //! eq. (23) ([`aft`]), the residual of eq. (17) with the dynamic stiffness of
 //! eq. (19) and its analytic Jacobian ([`residual`]), the real-part constraint
 //! J₂ of eqs. (26)–(30) ([`constraint`]), the start of eq. (38)
-//! ([`initialization`]), the Levenberg–Marquardt solve ([`gchbm`]), and the
-//! coefficient result format ([`coefficients`]).
+//! ([`initialization`]), the Levenberg–Marquardt solve ([`gchbm`]), the
+//! coefficient result format ([`coefficients`]), and the whole chain from a
+//! model to one steady state ([`steady_state`]).
 
 pub mod aft;
 pub mod amplitude_control;
@@ -13,10 +14,12 @@ pub mod condense;
 pub mod constraint;
 pub mod gap_condensation;
 pub mod gchbm;
+pub mod growth_branch;
 pub mod harmonic_set;
 pub mod initialization;
 pub mod problem;
 pub mod residual;
+pub mod steady_state;
 
 pub use amplitude_control::{amplitude_controlled, AmplitudeOptions, AmplitudeResult, AmplitudeStep};
 pub use coefficients::Coefficients;

@@ -1,0 +1,585 @@
+//! One steady state at a given μ, from the model to the coefficients of every
+//! dof: the chain that `squeal solve`, the μ continuation and the tests share.
+//!
+//! 1. statics and the CEA's unstable modes at μ (SPEC §4 inputs);
+//! 2. the problem at the chosen condensation level (eqs. 17, 32–36, or the
+//!    gap condensation of SPEC §4);
+//! 3. the start: for p = 1, eq. (38) with the describing-function η, then the
+//!    amplitude-controlled Newton; for p ≥ 2 first the *build-up* (ours): each
+//!    mode's own limit cycle (p = 1), combined into a p-frequency start
+//!    (harmonic m of mode j becomes k = m·eⱼ, the static shifts add), which the
+//!    amplitude control then corrects for the modes' interaction. A mode
+//!    whose own cycle does not converge falls back to eq. (38);
+//! 4. the GCHBM least-squares solve and the plain harmonic-balance polish;
+//! 5. the resolution check (ours): the converged point is evaluated on an AFT
+//!    grid twice as fine; where the contacts open, the sampled law is not
+//!    smooth and its AFT error decays only like Nτ⁻² (measured on generated
+//!    Hoffmann pads: 1.6e-4, 2.4e-5, 1.1e-5 at Nτ = 128, 256, 512). If the fine
+//!    grid's relative residual exceeds [`RESOLUTION_TOL`], Nτ is doubled and
+//!    the solve repeated from the point, up to [`MAX_SAMPLES`] samples;
+//! 6. every dof recovered (eq. 36 or the gap recovery) as [`Coefficients`].
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::amplitude_control::{amplitude_controlled, AmplitudeOptions, AmplitudeResult};
+use super::constraint::Linearization;
+use super::gchbm::{polish, solve, GchbmOptions, Solution, Start};
+use super::initialization::{estimate_eta, initial_guess, unstable_modes, StartMode};
+use super::problem::{coef_index, HarmonicBalance};
+use super::{Coefficients, GapProblem, HbProblem, Partition};
+use crate::model::Model;
+use crate::statics::{solve_static, StaticOptions};
+use crate::time_integration::SecondOrderSystem;
+
+/// Largest fine-grid relative residual accepted by the resolution check.
+pub const RESOLUTION_TOL: f64 = 1e-4;
+/// Largest AFT grid (Nτᵖ samples) the resolution check refines to.
+pub const MAX_SAMPLES: usize = 1 << 16;
+
+/// Which unknowns the harmonic balance keeps.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Condensation {
+    /// All dofs.
+    None,
+    /// The nonlinear dofs (eqs. 32–36).
+    Nonlinear,
+    /// The contact gaps (SPEC §4).
+    Gaps,
+}
+
+/// Which unstable modes give the fundamentals.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModeChoice {
+    /// All unstable modes at μ, at most 3.
+    Auto,
+    /// The p most unstable.
+    Count(usize),
+    /// The unstable modes nearest to these frequencies [Hz].
+    Select(Vec<f64>),
+}
+
+/// Settings of one steady-state solve.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub nh: usize,
+    pub modes: ModeChoice,
+    pub condense: Condensation,
+    /// Samples per torus axis (default: the power of two ≥ 4·Nh, at least 16).
+    pub n_tau: Option<usize>,
+    /// η of eq. (38) per mode (default: the describing-function estimate).
+    pub eta: Option<Vec<f64>>,
+    pub linearization: Linearization,
+    /// J₁ and J₂ tolerances (default 1e-9 with describing, else 1e-2).
+    pub eps1: Option<f64>,
+    pub eps2: Option<f64>,
+    pub max_iterations: usize,
+    pub amplitude_control: bool,
+    /// Refine Nτ until the solution is resolved (step 5 above).
+    pub resolution_check: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            nh: 3,
+            modes: ModeChoice::Auto,
+            condense: Condensation::Nonlinear,
+            n_tau: None,
+            eta: None,
+            linearization: Linearization::Describing,
+            eps1: None,
+            eps2: None,
+            max_iterations: 200,
+            amplitude_control: true,
+            resolution_check: true,
+        }
+    }
+}
+
+/// Why no solve was attempted.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// The settings do not fit the model (names the option).
+    #[error("{0}")]
+    BadInput(String),
+    /// Statics or the CEA failed.
+    #[error("{0}")]
+    Numerics(String),
+}
+
+/// Per mode of a p ≥ 2 build-up: its own cycle (p = 1).
+#[derive(Clone, Debug, Serialize)]
+pub struct BuildUpMode {
+    pub cea_frequency_hz: f64,
+    pub converged: bool,
+    pub frequency_hz: f64,
+    pub iterations: usize,
+}
+
+/// The resolution check's record.
+#[derive(Clone, Debug, Serialize)]
+pub struct Resolution {
+    /// Nτ of the final solution and of the grid it was checked on (none when
+    /// a finer grid would exceed [`MAX_SAMPLES`]).
+    pub n_tau: usize,
+    pub check_n_tau: Option<usize>,
+    /// Relative residual of the final solution on the check grid.
+    pub check_j1: Option<f64>,
+    /// How many times Nτ was doubled.
+    pub refinements: usize,
+    pub resolved: bool,
+}
+
+/// One steady state and how it was reached.
+pub struct SteadyState {
+    pub mu: f64,
+    pub p: usize,
+    pub nh: usize,
+    pub n_tau: usize,
+    /// Unknowns of the solve (coefficients and frequencies).
+    pub unknowns: usize,
+    pub harmonic_count: usize,
+    pub modes: Vec<StartMode>,
+    pub etas: Vec<f64>,
+    pub build_up: Vec<BuildUpMode>,
+    pub amplitude: Option<AmplitudeResult>,
+    pub solution: Solution,
+    /// ‖x_polished − x‖/‖x‖ of the plain harmonic-balance Newton.
+    pub polish_distance: Option<f64>,
+    pub resolution: Option<Resolution>,
+    /// Every dof of the model.
+    pub coefficients: Coefficients,
+    pub wall_time_s: f64,
+}
+
+impl SteadyState {
+    /// Converged, and (if checked) resolved.
+    pub fn is_valid(&self) -> bool {
+        self.solution.converged && self.resolution.as_ref().is_none_or(|r| r.resolved)
+    }
+
+    /// Fundamentals [Hz].
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.solution
+            .omega
+            .iter()
+            .map(|w| w / (2.0 * std::f64::consts::PI))
+            .collect()
+    }
+}
+
+/// The problem at a condensation level.
+pub fn make_problem<'a>(
+    sys: &'a SecondOrderSystem,
+    model: &Model,
+    u_static: &[f64],
+    condense: Condensation,
+    p: usize,
+    nh: usize,
+    n_tau: usize,
+) -> Result<Box<dyn HarmonicBalance + 'a>, SetupError> {
+    Ok(match condense {
+        Condensation::None => Box::new(HbProblem::condensed(
+            sys,
+            p,
+            nh,
+            n_tau,
+            Partition::full(model.dofs()),
+        )),
+        Condensation::Nonlinear => Box::new(HbProblem::condensed(
+            sys,
+            p,
+            nh,
+            n_tau,
+            Partition::new(model.dofs(), &model.nonlinear_dof_list()),
+        )),
+        Condensation::Gaps => Box::new(
+            GapProblem::new(sys, p, nh, n_tau, u_static)
+                .map_err(|e| SetupError::BadInput(format!("--condense gaps: {e}")))?,
+        ),
+    })
+}
+
+/// The default Nτ for Nh.
+pub fn default_n_tau(nh: usize) -> usize {
+    (4 * nh).next_power_of_two().max(16)
+}
+
+/// Every dof's coefficients of the solution (z, ω) of `prob`.
+pub fn full_coefficients(prob: &mut dyn HarmonicBalance, z: &[f64], omega: &[f64]) -> Coefficients {
+    let n = prob.system().dofs();
+    let zf = prob.recover(z, omega);
+    let rows = prob.harmonics().len();
+    Coefficients {
+        k: prob.harmonics().to_vec(),
+        cos: (0..rows)
+            .map(|r| (0..n).map(|d| zf[coef_index(r, false) * n + d]).collect())
+            .collect(),
+        sin: (0..rows)
+            .map(|r| {
+                (0..n)
+                    .map(|d| {
+                        if r == 0 {
+                            0.0
+                        } else {
+                            zf[coef_index(r, true) * n + d]
+                        }
+                    })
+                    .collect()
+            })
+            .collect(),
+    }
+}
+
+/// A p-frequency start from p single-frequency cycles `cycles[j]` = (z, ω,
+/// phase dof) of the p = 1 problem with the same block layout: harmonic m of
+/// cycle j goes to the row k = m·eⱼ, the static rows' shifts from `z_static`
+/// add up, every mixed harmonic starts at 0.
+pub fn combine_cycles(
+    prob: &dyn HarmonicBalance,
+    z_static: &[f64],
+    cycles: &[(Vec<f64>, f64, usize)],
+    shapes: Vec<Vec<faer::c64>>,
+) -> Start {
+    let n = prob.block();
+    let mut z = vec![0.0; prob.len()];
+    z[..n].copy_from_slice(&z_static[..n]);
+    for (zj, _, _) in cycles {
+        for i in 0..n {
+            z[i] += zj[i] - z_static[i];
+        }
+    }
+    // A cycle whose fundamental is negative at its phase dof is shifted by
+    // half a period (harmonic m times (−1)^m), so that every amplitude of the
+    // start is positive.
+    let flip: Vec<bool> = cycles
+        .iter()
+        .map(|(zj, _, d)| zj[coef_index(1, false) * n + d] < 0.0)
+        .collect();
+    for (r, k) in prob.harmonics().iter().enumerate().skip(1) {
+        let nonzero: Vec<usize> = (0..k.len()).filter(|&j| k[j] != 0).collect();
+        if let [j] = nonzero[..] {
+            let m = k[j] as usize;
+            let zj = &cycles[j].0;
+            let sign = if flip[j] && m % 2 == 1 { -1.0 } else { 1.0 };
+            for sine in [false, true] {
+                let (dst, src) = (coef_index(r, sine) * n, coef_index(m, sine) * n);
+                for i in 0..n {
+                    z[dst + i] = sign * zj[src + i];
+                }
+            }
+        }
+    }
+    Start {
+        z,
+        omega: cycles.iter().map(|c| c.1).collect(),
+        shapes,
+        phase_dofs: cycles.iter().map(|c| c.2).collect(),
+    }
+}
+
+struct Prepared {
+    sys: SecondOrderSystem,
+    u_static: Vec<f64>,
+    modes: Vec<StartMode>,
+    length: f64,
+}
+
+fn prepare(model: &Model, mu: f64, s: &Settings) -> Result<Prepared, SetupError> {
+    let bad = SetupError::BadInput;
+    if s.nh == 0 {
+        return Err(bad("--nh 0: the harmonic order must be at least 1".into()));
+    }
+    if s.nh > 64 {
+        return Err(bad(format!("--nh {}: at most 64", s.nh)));
+    }
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(bad(format!("--mu {mu}: the friction coefficient must be ≥ 0")));
+    }
+    let st = solve_static(model, mu, &StaticOptions::default())
+        .map_err(|e| SetupError::Numerics(format!("at μ = {mu}: {e}")))?;
+    let sys =
+        SecondOrderSystem::from_model(model, mu).ok_or_else(|| bad("the mass matrix is singular".into()))?;
+    let unstable = unstable_modes(&sys, &st.u).map_err(SetupError::Numerics)?;
+    if unstable.is_empty() {
+        return Err(bad(format!("no unstable mode at μ = {mu}: the sliding equilibrium is stable, there is no squeal to compute (see `squeal stability`)")));
+    }
+    let mut modes = match &s.modes {
+        ModeChoice::Auto => unstable[..unstable.len().min(3)].to_vec(),
+        ModeChoice::Count(p) => {
+            if *p == 0 || *p > unstable.len() {
+                return Err(bad(format!(
+                    "--modes {p}: there are {} unstable mode(s) at μ = {mu}; give 1 … {}",
+                    unstable.len(),
+                    unstable.len()
+                )));
+            }
+            if *p > 3 {
+                return Err(bad(format!("--modes {p}: at most 3 fundamental frequencies")));
+            }
+            unstable[..*p].to_vec()
+        }
+        ModeChoice::Select(freqs) => {
+            if freqs.len() > 3 {
+                return Err(bad("--select: at most 3 fundamental frequencies".into()));
+            }
+            let mut chosen: Vec<StartMode> = Vec::new();
+            for &f in freqs {
+                let w = 2.0 * std::f64::consts::PI * f;
+                let m = unstable
+                    .iter()
+                    .filter(|m| !chosen.iter().any(|c| c.s == m.s))
+                    .min_by(|x, y| (x.s.im - w).abs().total_cmp(&(y.s.im - w).abs()))
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "--select: more frequencies than unstable modes ({})",
+                            unstable.len()
+                        ))
+                    })?;
+                chosen.push(m.clone());
+            }
+            chosen
+        }
+    };
+    modes.sort_by(|x, y| x.s.im.total_cmp(&y.s.im));
+    let length = st
+        .contacts
+        .iter()
+        .map(|c| c.penetration.abs())
+        .fold(0.0, f64::max);
+    Ok(Prepared {
+        sys,
+        u_static: st.u,
+        modes,
+        length: if length > 0.0 { length } else { 1e-3 },
+    })
+}
+
+fn gchbm_options(s: &Settings) -> GchbmOptions {
+    let loose = if s.linearization == Linearization::Describing {
+        1e-9
+    } else {
+        1e-2
+    };
+    GchbmOptions {
+        eps1: s.eps1.unwrap_or(loose),
+        eps2: s.eps2.unwrap_or(loose),
+        max_iterations: s.max_iterations,
+        linearization: s.linearization,
+    }
+}
+
+/// eq. (38) → amplitude control → GCHBM on `prob` for `modes`; the amplitude
+/// control's record and the start used are returned with the solution.
+fn solve_from_38(
+    prob: &mut dyn HarmonicBalance,
+    pr: &Prepared,
+    modes: &[StartMode],
+    etas: &[f64],
+    given_eta: bool,
+    s: &Settings,
+) -> (Option<AmplitudeResult>, Start, Solution) {
+    let start38 = initial_guess(&*prob, &pr.u_static, modes, etas);
+    let ac = s.amplitude_control.then(|| {
+        let opts = AmplitudeOptions {
+            initial_fraction: if given_eta { 1.0 } else { 0.1 },
+            ..Default::default()
+        };
+        amplitude_controlled(prob, &start38, &opts)
+    });
+    let start = match &ac {
+        Some(r) if r.converged => r.start.clone(),
+        _ => start38,
+    };
+    let sol = solve(prob, &start, &gchbm_options(s));
+    (ac, start, sol)
+}
+
+/// Solves for the steady state of `model` at `mu`. `progress` receives one
+/// line per stage.
+pub fn solve_steady_state(
+    model: &Model,
+    mu: f64,
+    s: &Settings,
+    progress: &mut dyn FnMut(&str),
+) -> Result<SteadyState, SetupError> {
+    let clock = Instant::now();
+    let pr = prepare(model, mu, s)?;
+    let p = pr.modes.len();
+    let n_tau = s.n_tau.unwrap_or_else(|| default_n_tau(s.nh));
+    if n_tau < 2 * s.nh + 1 {
+        return Err(SetupError::BadInput(format!(
+            "--n-tau {n_tau}: must be at least 2·Nh + 1 = {}",
+            2 * s.nh + 1
+        )));
+    }
+    if n_tau.pow(p as u32) > 1 << 22 {
+        return Err(SetupError::BadInput(format!(
+            "--n-tau {n_tau}: {n_tau}^{p} samples is too many"
+        )));
+    }
+    let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, n_tau)?;
+    let etas: Vec<f64> = match &s.eta {
+        None => (0..p)
+            .map(|j| {
+                estimate_eta(&mut *prob, &pr.u_static, &pr.modes, j, pr.length).unwrap_or(0.5 * pr.length)
+            })
+            .collect(),
+        Some(e) if e.len() == p && e.iter().all(|x| x.is_finite() && *x > 0.0) => e.clone(),
+        Some(_) => return Err(SetupError::BadInput(format!("--eta: give {p} positive values"))),
+    };
+    progress(&format!(
+        "GCHBM at μ = {mu}: p = {p} ({} Hz), Nh = {}, N_c = {}, Nτ = {n_tau}, {} unknowns, η = {etas:?}",
+        pr.modes
+            .iter()
+            .map(|m| format!("{:.3}", m.s.im / (2.0 * std::f64::consts::PI)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.nh,
+        prob.harmonics().len() - 1,
+        prob.len() + p,
+    ));
+    let mut build_up = Vec::new();
+    let mut outcome = None;
+    if p >= 2 && s.amplitude_control && s.eta.is_none() {
+        // Build-up: each mode's own cycle, then the combination.
+        let mut cycles = Vec::new();
+        for (j, m) in pr.modes.iter().enumerate() {
+            let mut one = make_problem(&pr.sys, model, &pr.u_static, s.condense, 1, s.nh, n_tau)?;
+            let ms = std::slice::from_ref(m);
+            let (_, start, sol) = solve_from_38(&mut *one, &pr, ms, &etas[j..j + 1], false, s);
+            build_up.push(BuildUpMode {
+                cea_frequency_hz: m.s.im / (2.0 * std::f64::consts::PI),
+                converged: sol.converged,
+                frequency_hz: sol.omega[0] / (2.0 * std::f64::consts::PI),
+                iterations: sol.iterations,
+            });
+            progress(&format!(
+                "  build-up: mode {} alone {} at {:.4} Hz",
+                j + 1,
+                if sol.converged {
+                    "converged"
+                } else {
+                    "did not converge"
+                },
+                sol.omega[0] / (2.0 * std::f64::consts::PI)
+            ));
+            if sol.converged {
+                cycles.push((sol.z, sol.omega[0], start.phase_dofs[0]));
+            }
+        }
+        if cycles.len() == p {
+            let full_static: Vec<f64> = {
+                let nf = pr.sys.dofs();
+                let mut f = vec![0.0; prob.n_coef() * nf];
+                f[..nf].copy_from_slice(&pr.u_static[..nf]);
+                f
+            };
+            let z_static = prob.restrict(&full_static);
+            let shapes = pr.modes.iter().map(|m| m.shape.clone()).collect();
+            let combined = combine_cycles(&*prob, &z_static, &cycles, shapes);
+            let ac = amplitude_controlled(
+                &mut *prob,
+                &combined,
+                &AmplitudeOptions {
+                    initial_fraction: 1.0,
+                    ..Default::default()
+                },
+            );
+            let start = if ac.converged { ac.start.clone() } else { combined };
+            let sol = solve(&mut *prob, &start, &gchbm_options(s));
+            if sol.converged {
+                outcome = Some((Some(ac), start, sol));
+            } else {
+                progress("  build-up start did not converge; starting from eq. (38)");
+            }
+        }
+    }
+    let (ac, start, mut sol) = match outcome {
+        Some(o) => o,
+        None => solve_from_38(&mut *prob, &pr, &pr.modes, &etas, s.eta.is_some(), s),
+    };
+    if let Some(r) = &ac {
+        progress(&format!(
+            "  amplitude control: {} after {} steps",
+            r.diagnosis,
+            r.history.len()
+        ));
+    }
+    // Resolution check.
+    let mut n_tau_now = n_tau;
+    let mut resolution = None;
+    if sol.converged && s.resolution_check {
+        let mut refinements = 0;
+        loop {
+            let fine = 2 * n_tau_now;
+            if fine.pow(p as u32) > MAX_SAMPLES {
+                // No finer grid within the budget: this one is not checked.
+                resolution = Some(Resolution {
+                    n_tau: n_tau_now,
+                    check_n_tau: None,
+                    check_j1: None,
+                    refinements,
+                    resolved: true,
+                });
+                break;
+            }
+            let mut fp = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, fine)?;
+            let ev = fp.evaluate(&sol.z, &sol.omega, false);
+            let j1 = ev.r.iter().map(|x| x * x).sum::<f64>().sqrt() / ev.scale;
+            let resolved = j1 <= RESOLUTION_TOL;
+            resolution = Some(Resolution {
+                n_tau: n_tau_now,
+                check_n_tau: Some(fine),
+                check_j1: Some(j1),
+                refinements,
+                resolved,
+            });
+            if resolved {
+                break;
+            }
+            progress(&format!(
+                "  Nτ = {n_tau_now} does not resolve the solution (residual {j1:.1e} on Nτ = {fine}): refining"
+            ));
+            let st = Start {
+                z: sol.z.clone(),
+                omega: sol.omega.clone(),
+                ..start.clone()
+            };
+            let fine_sol = solve(&mut *fp, &st, &gchbm_options(s));
+            if !fine_sol.converged {
+                break;
+            }
+            sol = fine_sol;
+            prob = fp;
+            n_tau_now = fine;
+            refinements += 1;
+        }
+    }
+    let polish_distance = if sol.converged {
+        polish(&mut *prob, &sol, &start.phase_dofs).map(|x| x.2)
+    } else {
+        None
+    };
+    let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
+    Ok(SteadyState {
+        mu,
+        p,
+        nh: s.nh,
+        n_tau: n_tau_now,
+        unknowns: prob.len() + p,
+        harmonic_count: prob.harmonics().len() - 1,
+        modes: pr.modes,
+        etas,
+        build_up,
+        amplitude: ac,
+        solution: sol,
+        polish_distance,
+        resolution,
+        coefficients,
+        wall_time_s: clock.elapsed().as_secs_f64(),
+    })
+}
