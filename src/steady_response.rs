@@ -27,9 +27,10 @@ pub struct ResponseSummary {
     /// Fundamental frequencies, strongest first: lines that are not integer
     /// combinations of stronger ones.
     pub frequencies_hz: Vec<f64>,
-    /// Lines, strongest first (on the reference dof).
+    /// Lines of the strongest dofs, strongest first by their amplitude
+    /// relative to the strongest line of the dof where each was found.
     pub lines: Vec<LineSummary>,
-    /// The dof the lines were detected on (largest displacement RMS).
+    /// The dof of largest displacement RMS (the comparison's reference).
     pub reference_dof: usize,
     pub mean: Vec<f64>,
     pub rms: Vec<f64>,
@@ -121,6 +122,44 @@ fn amplitudes(signals: &[Vec<f64>], fs: f64, freqs: &[f64]) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// Lines of the strongest dofs merged into one list, strongest first by their
+/// amplitude relative to the strongest line of the dof they were found on. A
+/// response with two fundamentals on different parts of the structure (two
+/// pads, each vibrating at its own frequency) shows each one where it is
+/// strong: on one reference dof the other fundamental can be far below the
+/// 2 % that makes a line a fundamental. Dofs with at least 5 % of the largest
+/// RMS take part, at most [`LINE_DOFS`] of them.
+fn merged_lines(u: &[Vec<f64>], stats: &[(f64, f64, f64)], fs: f64, max_lines: usize, df: f64) -> Vec<Line> {
+    let rms_max = stats.iter().map(|s| s.1).fold(0.0, f64::max);
+    let mut dofs: Vec<usize> = (0..u.len()).filter(|&d| stats[d].1 >= 0.05 * rms_max).collect();
+    dofs.sort_by(|&a, &b| stats[b].1.total_cmp(&stats[a].1));
+    dofs.truncate(LINE_DOFS);
+    let mut merged: Vec<Line> = Vec::new();
+    for d in dofs {
+        let found = spectral_lines(&u[d], fs, max_lines, 1e-4);
+        let top = found.first().map_or(0.0, |l| l.amplitude);
+        if top <= 0.0 {
+            continue;
+        }
+        for l in found {
+            let rel = l.amplitude / top;
+            match merged
+                .iter_mut()
+                .find(|m| (m.frequency_hz - l.frequency_hz).abs() <= 2.0 * df)
+            {
+                Some(m) => m.amplitude = m.amplitude.max(rel),
+                None => merged.push(Line { amplitude: rel, ..l }),
+            }
+        }
+    }
+    merged.sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude));
+    merged.truncate(max_lines);
+    merged
+}
+
+/// At most this many dofs are searched for lines.
+const LINE_DOFS: usize = 8;
+
 /// Summarizes sampled displacements `u[dof][sample]` and velocities at rate `fs`.
 pub fn summarize(u: &[Vec<f64>], v: &[Vec<f64>], fs: f64, max_lines: usize) -> ResponseSummary {
     let stats: Vec<(f64, f64, f64)> = u.iter().map(|x| rms_peak(x)).collect();
@@ -132,8 +171,8 @@ pub fn summarize(u: &[Vec<f64>], v: &[Vec<f64>], fs: f64, max_lines: usize) -> R
         .0;
     let n = u.first().map_or(0, Vec::len);
     let (lines, frequencies_hz) = if n >= 64 && stats[reference_dof].1 > 0.0 {
-        let found = spectral_lines(&u[reference_dof], fs, max_lines, 1e-4);
         let df = fs / n as f64;
+        let found = merged_lines(u, &stats, fs, max_lines, df);
         let fund = fundamentals(&found, 0.5 * df);
         let freqs: Vec<f64> = found.iter().map(|l| l.frequency_hz).collect();
         let amps = amplitudes(u, fs, &freqs);
@@ -192,6 +231,29 @@ mod tests {
         assert_eq!(fundamentals(&lines, 0.05), vec![60.2, 93.7, 211.0]);
     }
 
+    /// A second fundamental present only on a dof other than the reference
+    /// (a second pad vibrating at its own frequency) is found.
+    #[test]
+    fn fundamentals_are_found_on_every_strong_dof() {
+        let fs = 2000.0;
+        let (f1, f2) = (56.7, 89.68);
+        let t: Vec<f64> = (0..20000).map(|i| i as f64 / fs).collect();
+        let w = 2.0 * std::f64::consts::PI;
+        let u0: Vec<f64> = t
+            .iter()
+            .map(|&t| (w * f1 * t).cos() + 1e-4 * (w * f2 * t).cos())
+            .collect();
+        let u1: Vec<f64> = t
+            .iter()
+            .map(|&t| 1e-3 * (w * f1 * t).cos() + 0.6 * (w * f2 * t).sin())
+            .collect();
+        let v: Vec<Vec<f64>> = vec![vec![0.0; t.len()]; 2];
+        let s = summarize(&[u0, u1], &v, fs, 8);
+        assert_eq!(s.reference_dof, 0);
+        assert_eq!(s.frequencies_hz.len(), 2, "{:?}", s.frequencies_hz);
+        assert!((s.frequencies_hz[1] - f2).abs() < 1e-6 * f2);
+    }
+
     #[test]
     fn summary_of_a_two_tone_signal() {
         let fs = 2000.0;
@@ -213,7 +275,15 @@ mod tests {
         assert!((s.frequencies_hz[0] - f1).abs() < 1e-6 * f1 && (s.frequencies_hz[1] - f2).abs() < 1e-6 * f2);
         assert!((s.mean[0] - 1.0).abs() < 1e-3);
         assert!((s.lines[0].amplitude[0] - 0.5).abs() < 1e-6 && (s.lines[0].amplitude[1] - 0.1).abs() < 1e-6);
-        assert!((s.lines[1].amplitude[0] - 0.2).abs() < 1e-6);
+        let line = |f: f64| {
+            s.lines
+                .iter()
+                .find(|l| (l.frequency_hz - f).abs() < 1e-3)
+                .unwrap()
+        };
+        assert!((line(f2).amplitude[0] - 0.2).abs() < 1e-6);
+        // 2·f1 is strong only on dof 1 (half its strongest line) and listed.
+        assert!((line(2.0 * f1).amplitude[1] - 0.05).abs() < 1e-6);
         let rms0 = (0.5f64.powi(2) / 2.0 + 0.2f64.powi(2) / 2.0).sqrt();
         assert!((s.rms[0] - rms0).abs() < 1e-3 * rms0);
     }

@@ -7,6 +7,10 @@
 //! pads on their own counterfaces, weakly coupled, both past their Hopf
 //! points: a 2-torus, p = 2).
 //!
+//! The built-in two-instability model is checked the same way with `--modes
+//! auto`: one frequency between its Hopf points, two beyond (the mode
+//! selection by Floquet stability decides p).
+//!
 //! Amplitudes are compared per contact dof where the time response's line is
 //! at least 10 % of its largest contact-dof amplitude, and against 5 % of that
 //! largest amplitude elsewhere (a pad barely moving at the other pad's
@@ -25,6 +29,8 @@ struct Case {
     mu: f64,
     p: usize,
     nh: usize,
+    /// Pass `--modes auto` (and expect p) instead of `--modes p`.
+    auto: bool,
 }
 
 /// Hoffmann pads at 1.05 … 1.4 times their Hopf point.
@@ -44,6 +50,7 @@ fn periodic_cases(seed: u64, count: usize) -> Vec<Case> {
             mu: factor * mu0,
             p: 1,
             nh: 10,
+            auto: false,
         });
     }
     out
@@ -69,6 +76,7 @@ fn torus_cases(seed: u64, count: usize) -> Vec<Case> {
             mu: factor * mu2,
             p: 2,
             nh: 5,
+            auto: false,
         });
     }
     out
@@ -92,7 +100,11 @@ fn check(case: &Case) {
         "--nh",
         &case.nh.to_string(),
         "--modes",
-        &case.p.to_string(),
+        &if case.auto {
+            "auto".to_string()
+        } else {
+            case.p.to_string()
+        },
         "--json",
         hb.to_str().unwrap(),
         "-q",
@@ -105,6 +117,8 @@ fn check(case: &Case) {
         &mu,
         "--rtol",
         "1e-9",
+        "--t-end",
+        "60",
         "--json",
         ti.to_str().unwrap(),
         "-q",
@@ -112,6 +126,7 @@ fn check(case: &Case) {
     assert_eq!(code, 0, "{}: integrate at μ = {mu}: {text}", case.name);
     let (h, t) = (read(&hb), read(&ti));
     assert_eq!(h["converged"], true);
+    assert_eq!(h["p"], case.p, "{}: {}", case.name, h["selection"]);
     assert_eq!(
         t["stationary"], true,
         "{}: the time response is not stationary",
@@ -194,5 +209,20 @@ fn periodic_steady_states_of_generated_pads_match_time_integration() {
 fn quasi_periodic_steady_states_of_generated_pad_pairs_match_time_integration() {
     for case in torus_cases(1213, 6) {
         check(&case);
+    }
+}
+
+#[test]
+fn two_mode_model_is_periodic_between_its_hopf_points_and_quasi_periodic_beyond() {
+    // Hopf points at μ = 0.1476 (92.7 Hz) and 0.1649 (60.2 Hz).
+    for (mu, p) in [(0.155, 1), (0.2, 2)] {
+        check(&Case {
+            name: format!("two-mode μ = {mu}"),
+            model: squeal::model::examples::two_mode(),
+            mu,
+            p,
+            nh: 5,
+            auto: true,
+        });
     }
 }

@@ -6,9 +6,10 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use squeal::harmonic_balance::constraint::Linearization;
 use squeal::harmonic_balance::steady_state::{
-    solve_steady_state, BuildUpMode, Condensation, ModeChoice, Resolution, Settings, SetupError,
+    solve_steady_state, BuildUpMode, Condensation, ModeChoice, PassedCycle, Resolution, Settings, SetupError,
 };
 use squeal::harmonic_balance::{AmplitudeStep, Coefficients, Iteration};
+use squeal::stability::floquet::Floquet;
 
 use super::output::write_result;
 use super::source::ModelSource;
@@ -55,13 +56,17 @@ pub struct SolveArgs {
     /// Condensation level.
     #[arg(long, value_enum, default_value = "nonlinear")]
     condense: Condense,
-    /// Samples per torus axis of the AFT (default: the power of two ≥ 4·Nh, at
+    /// Samples per torus axis of the AFT (default: the power of two ≥ 8·Nh, at
     /// least 16; doubled while the solution is not resolved, see --no-refine).
     #[arg(long)]
     n_tau: Option<usize>,
     /// Keep Nτ as given: no check of the solution on a grid twice as fine.
     #[arg(long)]
     no_refine: bool,
+    /// Return a Floquet-unstable periodic solution as found, instead of
+    /// continuing to the next cycle (p = 1).
+    #[arg(long)]
+    keep_unstable: bool,
     /// Initial amplitude factors η of eq. (38), one per mode, comma separated
     /// (default: the describing-function estimate).
     #[arg(long, value_delimiter = ',')]
@@ -129,9 +134,15 @@ struct Output<'a> {
     eta: &'a [f64],
     history: &'a [Iteration],
     build_up: &'a [BuildUpMode],
+    /// With --modes auto: why this p.
+    selection: &'a str,
     amplitude_control: Option<AmplitudeControl<'a>>,
     polish: Polish,
     resolution: Option<&'a Resolution>,
+    /// Floquet exponents (p = 1; Hill's method on every dof).
+    stability: Option<&'a Floquet>,
+    /// Unstable cycles passed on the way to this one.
+    passed_cycles: &'a [PassedCycle],
     wall_time_s: f64,
     coefficients: &'a Coefficients,
 }
@@ -171,6 +182,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         max_iterations: a.max_iterations,
         amplitude_control: !a.no_amplitude_control,
         resolution_check: !a.no_refine,
+        pass_unstable: !a.keep_unstable,
     };
     let quiet = a.quiet;
     let mut progress = |line: &str| {
@@ -186,6 +198,11 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let valid = ss.is_valid();
     let diagnosis = if sol.converged && !valid {
         "converged, but not resolved by the AFT grid (raise --n-tau)".to_string()
+    } else if let Some(f) = ss.stability.as_ref().filter(|f| !f.stable) {
+        format!(
+            "converged to an unstable cycle (Floquet exponent {:.3e} 1/s): the brake does not settle on it",
+            f.max_real
+        )
     } else {
         sol.diagnosis.clone()
     };
@@ -210,6 +227,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         eta: &ss.etas,
         history: &sol.history,
         build_up: &ss.build_up,
+        selection: &ss.selection,
         amplitude_control: ss.amplitude.as_ref().map(|r| AmplitudeControl {
             converged: r.converged,
             diagnosis: &r.diagnosis,
@@ -220,9 +238,14 @@ pub fn run(a: SolveArgs) -> CmdResult {
             distance: ss.polish_distance,
         },
         resolution: ss.resolution.as_ref(),
+        stability: ss.stability.as_ref(),
+        passed_cycles: &ss.passed,
         wall_time_s: ss.wall_time_s,
         coefficients: &ss.coefficients,
     };
+    if !a.quiet && !ss.selection.is_empty() {
+        println!("  mode selection: {}", ss.selection);
+    }
     if !a.quiet {
         println!(
             "  {} after {} iterations: J1 = {:.2e}, J2 = {:.2e}, f = {} Hz, {:.3} s",
@@ -239,6 +262,18 @@ pub fn run(a: SolveArgs) -> CmdResult {
         );
         if let Some(d) = ss.polish_distance {
             println!("  plain harmonic balance from there: relative distance {d:.2e}");
+        }
+        match &ss.stability {
+            Some(f) => println!(
+                "  Floquet (Hill): {} — largest non-trivial exponent {:.3e} 1/s",
+                if f.stable { "stable" } else { "UNSTABLE" },
+                f.max_real
+            ),
+            None if ss.p == 1 && valid => println!(
+                "  Floquet: not computed (the Hill eigenproblem would exceed {} unknowns)",
+                squeal::harmonic_balance::steady_state::MAX_HILL_SIZE
+            ),
+            None => {}
         }
         if let Some(r) = &ss.resolution {
             match (r.check_n_tau, r.check_j1) {

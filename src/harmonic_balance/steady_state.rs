@@ -17,7 +17,14 @@
 //!    Hoffmann pads: 1.6e-4, 2.4e-5, 1.1e-5 at Nτ = 128, 256, 512). If the fine
 //!    grid's relative residual exceeds [`RESOLUTION_TOL`], Nτ is doubled and
 //!    the solve repeated from the point, up to [`MAX_SAMPLES`] samples;
-//! 6. every dof recovered (eq. 36 or the gap recovery) as [`Coefficients`].
+//! 6. every dof recovered (eq. 36 or the gap recovery) as [`Coefficients`];
+//! 7. for p = 1, the Floquet exponents by Hill's method on every dof
+//!    ([`crate::stability::floquet`]) when the eigenproblem is at most
+//!    [`MAX_HILL_SIZE`]. An unstable cycle is not what a brake settles on:
+//!    the growing-cycle family is then continued beyond it
+//!    ([`continue_to_steady_state`]) to the next cycle, up to
+//!    [`MAX_ALTERNATIVES`] times, and the first stable one is returned (the
+//!    unstable ones are listed in [`SteadyState::passed`]).
 
 use std::time::Instant;
 
@@ -26,10 +33,12 @@ use serde::Serialize;
 use super::amplitude_control::{amplitude_controlled, AmplitudeOptions, AmplitudeResult};
 use super::constraint::Linearization;
 use super::gchbm::{polish, solve, GchbmOptions, Solution, Start};
+use super::growth_branch::{continue_to_steady_state, BranchOptions, BranchPoint};
 use super::initialization::{estimate_eta, initial_guess, unstable_modes, StartMode};
 use super::problem::{coef_index, HarmonicBalance};
 use super::{Coefficients, GapProblem, HbProblem, Partition};
 use crate::model::Model;
+use crate::stability::floquet::{hill, hill_size, Floquet};
 use crate::statics::{solve_static, StaticOptions};
 use crate::time_integration::SecondOrderSystem;
 
@@ -37,6 +46,10 @@ use crate::time_integration::SecondOrderSystem;
 pub const RESOLUTION_TOL: f64 = 1e-4;
 /// Largest AFT grid (Nτᵖ samples) the resolution check refines to.
 pub const MAX_SAMPLES: usize = 1 << 16;
+/// Largest Hill eigenproblem (complex, dense) solved for the stability.
+pub const MAX_HILL_SIZE: usize = 1200;
+/// How many unstable cycles are passed on the way to a stable one.
+pub const MAX_ALTERNATIVES: usize = 3;
 
 /// Which unknowns the harmonic balance keeps.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
@@ -67,7 +80,7 @@ pub struct Settings {
     pub nh: usize,
     pub modes: ModeChoice,
     pub condense: Condensation,
-    /// Samples per torus axis (default: the power of two ≥ 4·Nh, at least 16).
+    /// Samples per torus axis (default: the power of two ≥ 8·Nh, at least 16).
     pub n_tau: Option<usize>,
     /// η of eq. (38) per mode (default: the describing-function estimate).
     pub eta: Option<Vec<f64>>,
@@ -79,6 +92,8 @@ pub struct Settings {
     pub amplitude_control: bool,
     /// Refine Nτ until the solution is resolved (step 5 above).
     pub resolution_check: bool,
+    /// Pass Floquet-unstable cycles on to the next one (step 7 above).
+    pub pass_unstable: bool,
 }
 
 impl Default for Settings {
@@ -95,6 +110,7 @@ impl Default for Settings {
             max_iterations: 200,
             amplitude_control: true,
             resolution_check: true,
+            pass_unstable: true,
         }
     }
 }
@@ -117,6 +133,8 @@ pub struct BuildUpMode {
     pub converged: bool,
     pub frequency_hz: f64,
     pub iterations: usize,
+    /// Floquet-stable outright (when computed).
+    pub stable: Option<bool>,
 }
 
 /// The resolution check's record.
@@ -145,6 +163,8 @@ pub struct SteadyState {
     pub modes: Vec<StartMode>,
     pub etas: Vec<f64>,
     pub build_up: Vec<BuildUpMode>,
+    /// With `--modes auto`, why this p (empty otherwise).
+    pub selection: String,
     pub amplitude: Option<AmplitudeResult>,
     pub solution: Solution,
     /// ‖x_polished − x‖/‖x‖ of the plain harmonic-balance Newton.
@@ -152,7 +172,21 @@ pub struct SteadyState {
     pub resolution: Option<Resolution>,
     /// Every dof of the model.
     pub coefficients: Coefficients,
+    /// Floquet exponents (p = 1, when computed).
+    pub stability: Option<Floquet>,
+    /// Unstable cycles found and passed on the way to this one.
+    pub passed: Vec<PassedCycle>,
     pub wall_time_s: f64,
+}
+
+/// A converged but unstable cycle that was passed.
+#[derive(Clone, Debug, Serialize)]
+pub struct PassedCycle {
+    pub frequency_hz: f64,
+    /// First-harmonic amplitude at the phase unknown.
+    pub amplitude: f64,
+    /// Largest real part of its non-trivial Floquet exponents [1/s].
+    pub max_real: f64,
 }
 
 impl SteadyState {
@@ -203,9 +237,12 @@ pub fn make_problem<'a>(
     })
 }
 
-/// The default Nτ for Nh.
+/// The default Nτ for Nh: twice what a polynomial law of degree 3 needs
+/// (4·Nh). Where contacts open, a solution at 4·Nh was at times too far from
+/// the resolved one for the refinement to reach it (two-mode model, μ = 0.3,
+/// Nh = 5: Nτ = 32 failed, 64 converged).
 pub fn default_n_tau(nh: usize) -> usize {
-    (4 * nh).next_power_of_two().max(16)
+    (8 * nh).next_power_of_two().max(16)
 }
 
 /// Every dof's coefficients of the solution (z, ω) of `prob`.
@@ -398,6 +435,102 @@ fn solve_from_38(
     (ac, start, sol)
 }
 
+/// Floquet exponents of a converged p = 1 solution of `prob` (Hill, every
+/// dof), when the eigenproblem is small enough.
+fn floquet_of(
+    prob: &mut dyn HarmonicBalance,
+    sys: &SecondOrderSystem,
+    nh: usize,
+    sol: &Solution,
+) -> Option<Floquet> {
+    if prob.p() != 1 || !sol.converged || hill_size(sys.dofs(), nh) > MAX_HILL_SIZE {
+        return None;
+    }
+    let c = full_coefficients(prob, &sol.z, &sol.omega);
+    hill(sys, &c, sol.omega[0], nh).ok()
+}
+
+/// One mode's own cycle (p = 1) and how it was reached.
+struct Single {
+    ac: Option<AmplitudeResult>,
+    start: Start,
+    sol: Solution,
+    stability: Option<Floquet>,
+    passed: Vec<PassedCycle>,
+}
+
+/// The cycle of one mode, with unstable cycles passed along its
+/// growing-cycle family: a cycle counts as unstable when a non-trivial
+/// Floquet exponent other than those at the frequencies `others` [rad/s] (the
+/// other fundamentals of a torus being built) has a positive real part.
+#[allow(clippy::too_many_arguments)]
+fn settle_single(
+    prob: &mut dyn HarmonicBalance,
+    pr: &Prepared,
+    mode: &StartMode,
+    eta: f64,
+    given_eta: bool,
+    s: &Settings,
+    others: &[f64],
+    progress: &mut dyn FnMut(&str),
+) -> Single {
+    let (ac, start, mut sol) = solve_from_38(prob, pr, std::slice::from_ref(mode), &[eta], given_eta, s);
+    let mut stability = floquet_of(prob, &pr.sys, s.nh, &sol);
+    let mut passed = Vec::new();
+    let n = prob.block();
+    let ci = coef_index(prob.fundamental_row(0), false) * n + start.phase_dofs[0];
+    let two_pi = 2.0 * std::f64::consts::PI;
+    while s.amplitude_control && s.pass_unstable && passed.len() < MAX_ALTERNATIVES {
+        let Some(f) = stability.as_ref() else { break };
+        let own = f.max_real_except(sol.omega[0], others);
+        if own * two_pi / sol.omega[0] < 1e-6 {
+            break;
+        }
+        passed.push(PassedCycle {
+            frequency_hz: sol.omega[0] / two_pi,
+            amplitude: sol.z[ci].abs(),
+            max_real: own,
+        });
+        progress(&format!(
+            "  the cycle at {:.4} Hz is unstable (Floquet exponent {own:.3e} 1/s): continuing to the next one",
+            sol.omega[0] / two_pi
+        ));
+        let from = BranchPoint {
+            z: sol.z.clone(),
+            omega: sol.omega[0],
+            sigma: 0.0,
+        };
+        let mut hist = Vec::new();
+        let Some(pt) = continue_to_steady_state(
+            prob,
+            start.phase_dofs[0],
+            &from,
+            &BranchOptions::default(),
+            &mut hist,
+        ) else {
+            break;
+        };
+        let st = Start {
+            z: pt.z,
+            omega: vec![pt.omega],
+            ..start.clone()
+        };
+        let next = solve(prob, &st, &gchbm_options(s));
+        if !next.converged {
+            break;
+        }
+        sol = next;
+        stability = floquet_of(prob, &pr.sys, s.nh, &sol);
+    }
+    Single {
+        ac,
+        start,
+        sol,
+        stability,
+        passed,
+    }
+}
+
 /// Solves for the steady state of `model` at `mu`. `progress` receives one
 /// line per stage.
 pub fn solve_steady_state(
@@ -408,7 +541,7 @@ pub fn solve_steady_state(
 ) -> Result<SteadyState, SetupError> {
     let clock = Instant::now();
     let pr = prepare(model, mu, s)?;
-    let p = pr.modes.len();
+    let p_max = pr.modes.len();
     let n_tau = s.n_tau.unwrap_or_else(|| default_n_tau(s.nh));
     if n_tau < 2 * s.nh + 1 {
         return Err(SetupError::BadInput(format!(
@@ -416,62 +549,107 @@ pub fn solve_steady_state(
             2 * s.nh + 1
         )));
     }
-    if n_tau.pow(p as u32) > 1 << 22 {
+    if n_tau.pow(p_max as u32) > 1 << 22 {
         return Err(SetupError::BadInput(format!(
-            "--n-tau {n_tau}: {n_tau}^{p} samples is too many"
+            "--n-tau {n_tau}: {n_tau}^{p_max} samples is too many"
         )));
     }
-    let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, n_tau)?;
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p_max, s.nh, n_tau)?;
     let etas: Vec<f64> = match &s.eta {
-        None => (0..p)
+        None => (0..p_max)
             .map(|j| {
                 estimate_eta(&mut *prob, &pr.u_static, &pr.modes, j, pr.length).unwrap_or(0.5 * pr.length)
             })
             .collect(),
-        Some(e) if e.len() == p && e.iter().all(|x| x.is_finite() && *x > 0.0) => e.clone(),
-        Some(_) => return Err(SetupError::BadInput(format!("--eta: give {p} positive values"))),
+        Some(e) if e.len() == p_max && e.iter().all(|x| x.is_finite() && *x > 0.0) => e.clone(),
+        Some(_) => {
+            return Err(SetupError::BadInput(format!(
+                "--eta: give {p_max} positive values"
+            )))
+        }
     };
     progress(&format!(
-        "GCHBM at μ = {mu}: p = {p} ({} Hz), Nh = {}, N_c = {}, Nτ = {n_tau}, {} unknowns, η = {etas:?}",
+        "GCHBM at μ = {mu}: {} mode(s) ({} Hz), Nh = {}, N_c = {}, Nτ = {n_tau}, {} unknowns, η = {etas:?}",
+        p_max,
         pr.modes
             .iter()
-            .map(|m| format!("{:.3}", m.s.im / (2.0 * std::f64::consts::PI)))
+            .map(|m| format!("{:.3}", m.s.im / two_pi))
             .collect::<Vec<_>>()
             .join(", "),
         s.nh,
         prob.harmonics().len() - 1,
-        prob.len() + p,
+        prob.len() + p_max,
     ));
     let mut build_up = Vec::new();
+    let mut selection = String::new();
+    // (problem, ac, start, solution, passed cycles) of the answer.
     let mut outcome = None;
-    if p >= 2 && s.amplitude_control && s.eta.is_none() {
-        // Build-up: each mode's own cycle, then the combination.
-        let mut cycles = Vec::new();
+    if p_max == 1 {
+        let sg = settle_single(
+            &mut *prob,
+            &pr,
+            &pr.modes[0],
+            etas[0],
+            s.eta.is_some(),
+            s,
+            &[],
+            progress,
+        );
+        outcome = Some((prob, sg.ac, sg.start, sg.sol, sg.passed));
+    } else if s.amplitude_control && s.eta.is_none() {
+        // Build-up: each mode's own cycle (unstable only towards the others).
+        let mut singles = Vec::new();
         for (j, m) in pr.modes.iter().enumerate() {
             let mut one = make_problem(&pr.sys, model, &pr.u_static, s.condense, 1, s.nh, n_tau)?;
-            let ms = std::slice::from_ref(m);
-            let (_, start, sol) = solve_from_38(&mut *one, &pr, ms, &etas[j..j + 1], false, s);
+            let others: Vec<f64> = (0..p_max).filter(|&o| o != j).map(|o| pr.modes[o].s.im).collect();
+            let sg = settle_single(&mut *one, &pr, m, etas[j], false, s, &others, progress);
             build_up.push(BuildUpMode {
-                cea_frequency_hz: m.s.im / (2.0 * std::f64::consts::PI),
-                converged: sol.converged,
-                frequency_hz: sol.omega[0] / (2.0 * std::f64::consts::PI),
-                iterations: sol.iterations,
+                cea_frequency_hz: m.s.im / two_pi,
+                converged: sg.sol.converged,
+                frequency_hz: sg.sol.omega[0] / two_pi,
+                iterations: sg.sol.iterations,
+                stable: sg.stability.as_ref().map(|f| f.stable),
             });
             progress(&format!(
-                "  build-up: mode {} alone {} at {:.4} Hz",
+                "  build-up: mode {} alone {} at {:.4} Hz{}",
                 j + 1,
-                if sol.converged {
+                if sg.sol.converged {
                     "converged"
                 } else {
                     "did not converge"
                 },
-                sol.omega[0] / (2.0 * std::f64::consts::PI)
+                sg.sol.omega[0] / two_pi,
+                match sg.stability.as_ref().map(|f| f.stable) {
+                    Some(true) => ", Floquet-stable",
+                    Some(false) => ", Floquet-unstable",
+                    None => "",
+                }
             ));
-            if sol.converged {
-                cycles.push((sol.z, sol.omega[0], start.phase_dofs[0]));
-            }
+            singles.push((one, sg));
         }
-        if cycles.len() == p {
+        // --modes auto: a single-mode cycle that is stable outright is the
+        // steady state (the other modes are suppressed by it).
+        let stable_single = (s.modes == ModeChoice::Auto)
+            .then(|| {
+                singles
+                    .iter()
+                    .position(|(_, sg)| sg.stability.as_ref().is_some_and(|f| f.stable))
+            })
+            .flatten();
+        if let Some(j) = stable_single {
+            selection = format!(
+                "p = 1: the cycle of mode {} ({:.4} Hz) is Floquet-stable, the other unstable modes are suppressed",
+                j + 1,
+                singles[j].1.sol.omega[0] / two_pi
+            );
+            let (one, sg) = singles.swap_remove(j);
+            outcome = Some((one, sg.ac, sg.start, sg.sol, sg.passed));
+        } else if singles.iter().all(|(_, sg)| sg.sol.converged) {
+            let cycles: Vec<(Vec<f64>, f64, usize)> = singles
+                .iter()
+                .map(|(_, sg)| (sg.sol.z.clone(), sg.sol.omega[0], sg.start.phase_dofs[0]))
+                .collect();
             let full_static: Vec<f64> = {
                 let nf = pr.sys.dofs();
                 let mut f = vec![0.0; prob.n_coef() * nf];
@@ -492,16 +670,24 @@ pub fn solve_steady_state(
             let start = if ac.converged { ac.start.clone() } else { combined };
             let sol = solve(&mut *prob, &start, &gchbm_options(s));
             if sol.converged {
-                outcome = Some((Some(ac), start, sol));
+                if s.modes == ModeChoice::Auto {
+                    selection = format!("p = {p_max}: no single-mode cycle is Floquet-stable");
+                }
+                outcome = Some((prob, Some(ac), start, sol, Vec::new()));
             } else {
                 progress("  build-up start did not converge; starting from eq. (38)");
             }
         }
     }
-    let (ac, start, mut sol) = match outcome {
+    let (mut prob, ac, start, mut sol, passed) = match outcome {
         Some(o) => o,
-        None => solve_from_38(&mut *prob, &pr, &pr.modes, &etas, s.eta.is_some(), s),
+        None => {
+            let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p_max, s.nh, n_tau)?;
+            let (ac, start, sol) = solve_from_38(&mut *prob, &pr, &pr.modes, &etas, s.eta.is_some(), s);
+            (prob, ac, start, sol, Vec::new())
+        }
     };
+    let p = prob.p();
     if let Some(r) = &ac {
         progress(&format!(
             "  amplitude control: {} after {} steps",
@@ -549,7 +735,18 @@ pub fn solve_steady_state(
                 omega: sol.omega.clone(),
                 ..start.clone()
             };
-            let fine_sol = solve(&mut *fp, &st, &gchbm_options(s));
+            let mut fine_sol = solve(&mut *fp, &st, &gchbm_options(s));
+            if !fine_sol.converged && s.amplitude_control {
+                // Newton in (z, ω, σ) at the coarse amplitudes first.
+                let opts = AmplitudeOptions {
+                    initial_fraction: 1.0,
+                    ..Default::default()
+                };
+                let ac = amplitude_controlled(&mut *fp, &st, &opts);
+                if ac.converged {
+                    fine_sol = solve(&mut *fp, &ac.start, &gchbm_options(s));
+                }
+            }
             if !fine_sol.converged {
                 break;
             }
@@ -559,12 +756,27 @@ pub fn solve_steady_state(
             refinements += 1;
         }
     }
+    let stability = floquet_of(&mut *prob, &pr.sys, s.nh, &sol);
     let polish_distance = if sol.converged {
         polish(&mut *prob, &sol, &start.phase_dofs).map(|x| x.2)
     } else {
         None
     };
     let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
+    let modes = if p == 1 && p_max > 1 {
+        // The mode the chosen single cycle came from.
+        let w = sol.omega[0];
+        let j = (0..p_max)
+            .min_by(|&a, &b| {
+                (pr.modes[a].s.im - w)
+                    .abs()
+                    .total_cmp(&(pr.modes[b].s.im - w).abs())
+            })
+            .unwrap_or(0);
+        vec![pr.modes[j].clone()]
+    } else {
+        pr.modes.clone()
+    };
     Ok(SteadyState {
         mu,
         p,
@@ -572,14 +784,17 @@ pub fn solve_steady_state(
         n_tau: n_tau_now,
         unknowns: prob.len() + p,
         harmonic_count: prob.harmonics().len() - 1,
-        modes: pr.modes,
+        modes,
         etas,
         build_up,
+        selection,
         amplitude: ac,
         solution: sol,
         polish_distance,
         resolution,
         coefficients,
+        stability,
+        passed,
         wall_time_s: clock.elapsed().as_secs_f64(),
     })
 }

@@ -1,10 +1,12 @@
 //! Stability of the sliding equilibrium: the complex eigenvalue analysis of
 //! eqs. (6)–(8) ([`cea`]), mode tracking along μ ([`tracking`], with the
-//! assignment solver in [`assignment`]) and the μ sweep with Hopf points
-//! ([`sweep`]).
+//! assignment solver in [`assignment`]), the μ sweep with Hopf points
+//! ([`sweep`]), and the Floquet stability of periodic steady states
+//! ([`floquet`]).
 
 pub mod assignment;
 pub mod cea;
+pub mod floquet;
 pub mod sweep;
 pub mod tracking;
 

@@ -80,6 +80,11 @@ impl SecondOrderSystem {
         )
     }
 
+    /// The dofs a nonlinear element touches (sorted).
+    pub fn nonlinear_dofs(&self) -> &[usize] {
+        &self.nl_dofs
+    }
+
     /// Number of dofs.
     pub fn dofs(&self) -> usize {
         self.m.nrows()

@@ -1,0 +1,351 @@
+//! Stability of a periodic steady state (p = 1): its Floquet exponents, by
+//! Hill's method on the harmonic-balance linearization, and by the monodromy
+//! matrix of the variational equations as an independent check.
+//!
+//! **Hill's method.** A perturbation q(t) = e^{st} Σ_k q_k e^{ikωt} of the
+//! cycle u*(t) obeys M q̈ + (D + C_t(t)) q̇ + (K + K_t(t)) q = 0, with the
+//! nonlinear tangents K_t = ∂F_nl/∂u and C_t = ∂F_nl/∂v sampled along the
+//! cycle. With their Fourier coefficients K̂_j, Ĉ_j and k, l ∈ −H…H, the
+//! block rows are the quadratic eigenproblem
+//!
+//!   [M (s + ikω)² + D (s + ikω) + K] q_k + Σ_l [K̂_{k−l} + Ĉ_{k−l}(s + ilω)] q_l = 0,
+//!
+//! linearized to a (2(2H+1)n)² complex standard eigenproblem. Each exponent
+//! appears 2H+1 times, shifted by multiples of iω; of each family the one
+//! whose eigenvector is most centred (harmonic centroid k̄ = Σ k‖q_k‖²/Σ‖q_k‖²
+//! nearest 0) is kept, 2n in all. One exponent is ≈ 0: the phase shift along
+//! the cycle (the trivial multiplier 1); the cycle is stable when every other
+//! exponent has a negative real part.
+//!
+//! **Monodromy.** The state and the fundamental matrix Φ of
+//! ẏ = A(t) y, A = [[0, I], [−M⁻¹(K + K_t), −M⁻¹(D + C_t)]] are integrated over
+//! one period with Dormand–Prince; the multipliers are the eigenvalues of
+//! Φ(T) and the exponents their logarithms over T.
+
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{c64, Mat};
+use serde::Serialize;
+
+use crate::harmonic_balance::Coefficients;
+use crate::time_integration::dopri5::{Dopri5, Dopri5Options, Rhs};
+use crate::time_integration::SecondOrderSystem;
+
+/// Floquet exponents and multipliers of a periodic solution.
+#[derive(Clone, Debug, Serialize)]
+pub struct Floquet {
+    /// The 2n exponents [1/s] (real part, imaginary part in (−ω/2, ω/2]).
+    pub exponents: Vec<[f64; 2]>,
+    /// |multiplier| = e^{Re s·T} of each exponent.
+    pub multiplier_moduli: Vec<f64>,
+    /// Index of the trivial exponent (the one nearest 0).
+    pub trivial: usize,
+    /// Largest real part among the non-trivial exponents [1/s].
+    pub max_real: f64,
+    pub stable: bool,
+}
+
+impl Floquet {
+    /// The largest real part among the non-trivial exponents that do not sit
+    /// at one of the frequencies `others` [rad/s] (modulo the cycle's ω, within
+    /// 5 % of ω): the stability of a cycle as one component of a torus whose
+    /// other fundamentals are `others`.
+    pub fn max_real_except(&self, omega: f64, others: &[f64]) -> f64 {
+        let wrap = |x: f64| x - (x / omega).round() * omega;
+        self.exponents
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != self.trivial)
+            .filter(|(_, e)| {
+                !others
+                    .iter()
+                    .any(|&o| wrap(e[1] - o).abs() < 0.05 * omega || wrap(e[1] + o).abs() < 0.05 * omega)
+            })
+            .map(|(_, e)| e[0])
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Why the stability could not be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum FloquetError {
+    #[error("Floquet analysis is for periodic solutions (p = 1), not p = {0}")]
+    NotPeriodic(usize),
+    #[error("the eigensolver did not converge")]
+    Eigen,
+    #[error("the mass matrix is singular")]
+    SingularMass,
+    #[error("the variational equations could not be integrated: {0}")]
+    Integration(String),
+}
+
+/// Size of the complex eigenproblem of [`hill`]: 2(2h + 1)n.
+pub fn hill_size(n: usize, h: usize) -> usize {
+    2 * (2 * h + 1) * n
+}
+
+/// M⁻¹ (dense; M is small or the analysis is dense anyway).
+fn inverse(m: &Mat<f64>) -> Result<Mat<f64>, FloquetError> {
+    let inv = m.partial_piv_lu().inverse();
+    if inv.col_iter().all(|c| c.iter().all(|x| x.is_finite())) {
+        Ok(inv)
+    } else {
+        Err(FloquetError::SingularMass)
+    }
+}
+
+/// Exponents in the strip −ω/2 < Im ≤ ω/2, with the stability verdict.
+fn verdict(mut s: Vec<c64>, omega: f64) -> Floquet {
+    for x in s.iter_mut() {
+        let shift = (x.im / omega).round();
+        x.im -= shift * omega;
+    }
+    let trivial = (0..s.len())
+        .min_by(|&a, &b| s[a].norm().total_cmp(&s[b].norm()))
+        .unwrap_or(0);
+    let max_real = s
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != trivial)
+        .map(|(_, x)| x.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let period = 2.0 * std::f64::consts::PI / omega;
+    // Stable when no perturbation grows by more than 1e-6 per period.
+    let stable = max_real * period < 1e-6;
+    Floquet {
+        exponents: s.iter().map(|x| [x.re, x.im]).collect(),
+        multiplier_moduli: s.iter().map(|x| (x.re * period).exp()).collect(),
+        trivial,
+        max_real,
+        stable,
+    }
+}
+
+/// (u, v) at the phases τ_m = 2πm/nτ of a cycle with fundamental ω.
+fn sample_cycle(c: &Coefficients, omega: f64, n_tau: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let n = c.dofs();
+    (0..n_tau)
+        .map(|m| {
+            let tau = 2.0 * std::f64::consts::PI * m as f64 / n_tau as f64;
+            let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
+            for (r, k) in c.k.iter().enumerate() {
+                let kk = k[0] as f64;
+                let (sn, cs) = (kk * tau).sin_cos();
+                for d in 0..n {
+                    u[d] += c.cos[r][d] * cs + c.sin[r][d] * sn;
+                    v[d] += omega * kk * (-c.cos[r][d] * sn + c.sin[r][d] * cs);
+                }
+            }
+            (u, v)
+        })
+        .collect()
+}
+
+/// Floquet exponents of the cycle with coefficients `c` (every dof, p = 1)
+/// and fundamental `omega` [rad/s] by Hill's method with `h` harmonics. The
+/// tangents are sampled at ≥ 1024 phases: where a contact opens they jump, and
+/// a coarse sampling aliases (on the Hoffmann cycle 128 samples moved the
+/// trivial exponent to −1 ± 1.07i, 1024 to 0.16).
+pub fn hill(
+    sys: &SecondOrderSystem,
+    c: &Coefficients,
+    omega: f64,
+    h: usize,
+) -> Result<Floquet, FloquetError> {
+    let p = c.k.first().map_or(1, Vec::len);
+    if p != 1 {
+        return Err(FloquetError::NotPeriodic(p));
+    }
+    let n = sys.dofs();
+    let n_tau = (8 * h + 8).next_power_of_two().max(1024);
+    let samples = sample_cycle(c, omega, n_tau);
+    // Fourier coefficients of the tangents, j = −2h … 2h.
+    let nj = 4 * h + 1;
+    let mut kh = vec![Mat::<c64>::zeros(n, n); nj];
+    let mut ch = vec![Mat::<c64>::zeros(n, n); nj];
+    let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
+    let mut ws = sys.fnl.workspace();
+    let dofs = sys.nonlinear_dofs().to_vec();
+    for (m, (u, v)) in samples.iter().enumerate() {
+        sys.fnl.tangent(u, v, &mut f, &mut kt, Some(&mut ct), &mut ws);
+        let tau = 2.0 * std::f64::consts::PI * m as f64 / n_tau as f64;
+        for (ji, j) in (-(2 * h as i64)..=2 * h as i64).enumerate() {
+            let e = c64::new((j as f64 * tau).cos(), -(j as f64 * tau).sin()) / n_tau as f64;
+            for &a in &dofs {
+                for &b in &dofs {
+                    kh[ji][(a, b)] += e * kt[(a, b)];
+                    ch[ji][(a, b)] += e * ct[(a, b)];
+                }
+            }
+        }
+    }
+    let nb = 2 * h + 1;
+    let big = nb * n;
+    let minv = inverse(&sys.m)?;
+    // M0 and M1 of the quadratic s²M2 + sM1 + M0, M2 = blockdiag(M).
+    let mut m0 = Mat::<c64>::zeros(big, big);
+    let mut m1 = Mat::<c64>::zeros(big, big);
+    for bk in 0..nb {
+        let k = bk as f64 - h as f64;
+        let ik = c64::new(0.0, k * omega);
+        for a in 0..n {
+            for b in 0..n {
+                let (mm, dd, kk) = (sys.m[(a, b)], sys.d[(a, b)], sys.k[(a, b)]);
+                m0[(bk * n + a, bk * n + b)] += c64::new(kk - k * k * omega * omega * mm, k * omega * dd);
+                m1[(bk * n + a, bk * n + b)] += ik * (2.0 * mm) + dd;
+            }
+        }
+        for bl in 0..nb {
+            let l = bl as f64 - h as f64;
+            let ji = (bk as i64 - bl as i64 + 2 * h as i64) as usize;
+            for &a in &dofs {
+                for &b in &dofs {
+                    let (kc, cc) = (kh[ji][(a, b)], ch[ji][(a, b)]);
+                    m0[(bk * n + a, bl * n + b)] += kc + cc * c64::new(0.0, l * omega);
+                    m1[(bk * n + a, bl * n + b)] += cc;
+                }
+            }
+        }
+    }
+    // First-order form [[0, I], [−M2⁻¹M0, −M2⁻¹M1]].
+    let mut a = Mat::<c64>::zeros(2 * big, 2 * big);
+    for i in 0..big {
+        a[(i, big + i)] = c64::new(1.0, 0.0);
+    }
+    for bk in 0..nb {
+        for r in 0..n {
+            for col in 0..big {
+                let (mut x0, mut x1) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
+                for q in 0..n {
+                    let w = minv[(r, q)];
+                    if w != 0.0 {
+                        x0 += m0[(bk * n + q, col)] * w;
+                        x1 += m1[(bk * n + q, col)] * w;
+                    }
+                }
+                a[(big + bk * n + r, col)] = -x0;
+                a[(big + bk * n + r, big + col)] = -x1;
+            }
+        }
+    }
+    let eig = a.eigen().map_err(|_| FloquetError::Eigen)?;
+    let (s, u) = (eig.S(), eig.U());
+    let mut scored: Vec<(f64, c64)> = (0..2 * big)
+        .map(|e| {
+            let (mut w, mut wk) = (0.0, 0.0);
+            for bk in 0..nb {
+                let k = bk as f64 - h as f64;
+                let e2: f64 = (0..n).map(|d| u[(bk * n + d, e)].norm_sqr()).sum();
+                w += e2;
+                wk += k * e2;
+            }
+            ((wk / w.max(f64::MIN_POSITIVE)).abs(), s[e])
+        })
+        .collect();
+    scored.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let chosen: Vec<c64> = scored.iter().take(2 * n).map(|x| x.1).collect();
+    Ok(verdict(chosen, omega))
+}
+
+/// The variational equations of `sys` along its own trajectory.
+struct Variational<'a> {
+    sys: &'a SecondOrderSystem,
+    minv: Mat<f64>,
+    kt: Mat<f64>,
+    ct: Mat<f64>,
+    f: Vec<f64>,
+    a: Vec<f64>,
+    ws: crate::nonlinear::Workspace,
+    scratch: crate::time_integration::system::Scratch,
+}
+
+impl Rhs for Variational<'_> {
+    fn dim(&self) -> usize {
+        let n2 = 2 * self.sys.dofs();
+        n2 + n2 * n2
+    }
+
+    fn eval(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.sys.dofs();
+        let n2 = 2 * n;
+        let (u, v) = (&y[..n], &y[n..n2]);
+        dy[..n].copy_from_slice(v);
+        self.sys.acceleration(u, v, &mut self.a, &mut self.scratch);
+        dy[n..n2].copy_from_slice(&self.a);
+        self.sys
+            .fnl
+            .tangent(u, v, &mut self.f, &mut self.kt, Some(&mut self.ct), &mut self.ws);
+        // B = −M⁻¹[K + K_t, D + C_t] (n × 2n); Φ' = [[0, I], B] Φ, column-major Φ.
+        let mut bmat = Mat::<f64>::zeros(n, n2);
+        for r in 0..n {
+            for c in 0..n {
+                let (mut sk, mut sd) = (0.0, 0.0);
+                for q in 0..n {
+                    let w = self.minv[(r, q)];
+                    sk += w * (self.sys.k[(q, c)] + self.kt[(q, c)]);
+                    sd += w * (self.sys.d[(q, c)] + self.ct[(q, c)]);
+                }
+                bmat[(r, c)] = -sk;
+                bmat[(r, n + c)] = -sd;
+            }
+        }
+        for col in 0..n2 {
+            let phi = &y[n2 + col * n2..n2 + (col + 1) * n2];
+            let out = &mut dy[n2 + col * n2..n2 + (col + 1) * n2];
+            out[..n].copy_from_slice(&phi[n..]);
+            for r in 0..n {
+                out[n + r] = (0..n2).map(|c| bmat[(r, c)] * phi[c]).sum();
+            }
+        }
+    }
+}
+
+/// Floquet exponents from the monodromy matrix: the state (u₀, v₀) of the
+/// cycle and Φ = I integrated over one period T = 2π/ω at tolerance `rtol`.
+pub fn monodromy(
+    sys: &SecondOrderSystem,
+    u0: &[f64],
+    v0: &[f64],
+    omega: f64,
+    rtol: f64,
+) -> Result<Floquet, FloquetError> {
+    let n = sys.dofs();
+    let n2 = 2 * n;
+    let minv = inverse(&sys.m)?;
+    let mut rhs = Variational {
+        sys,
+        minv,
+        kt: Mat::zeros(n, n),
+        ct: Mat::zeros(n, n),
+        f: vec![0.0; n],
+        a: vec![0.0; n],
+        ws: sys.fnl.workspace(),
+        scratch: sys.scratch(),
+    };
+    let mut y0 = vec![0.0; n2 + n2 * n2];
+    y0[..n].copy_from_slice(u0);
+    y0[n..n2].copy_from_slice(v0);
+    for i in 0..n2 {
+        y0[n2 + i * n2 + i] = 1.0;
+    }
+    let scale = u0.iter().chain(v0).fold(0.0f64, |m, x| m.max(x.abs())).max(1e-12);
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let opt = Dopri5Options {
+        rtol,
+        atol: vec![rtol * scale.min(1.0)],
+        h_max: period / 50.0,
+        h0: 0.0,
+    };
+    let mut ode = Dopri5::new(0.0, &y0, opt);
+    while ode.t() < period {
+        ode.step(&mut rhs, period)
+            .map_err(|e| FloquetError::Integration(e.to_string()))?;
+    }
+    let y = ode.y();
+    let phi = Mat::from_fn(n2, n2, |r, c| y[n2 + c * n2 + r]);
+    let mult = phi.eigenvalues().map_err(|_| FloquetError::Eigen)?;
+    let s: Vec<c64> = mult
+        .iter()
+        .map(|m| c64::new(m.norm().ln() / period, m.arg() / period))
+        .collect();
+    Ok(verdict(s, omega))
+}

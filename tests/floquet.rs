@@ -1,0 +1,179 @@
+//! Floquet stability of periodic steady states: Hill's method against the
+//! monodromy matrix of the variational equations, on the Hoffmann contact
+//! model's cycle (stable: the time integration reaches it) and on a generated
+//! pad with two cycles, of which the time integration reaches only one.
+
+use squeal::harmonic_balance::steady_state::{solve_steady_state, ModeChoice, Settings};
+use squeal::model::examples::HoffmannParams;
+use squeal::model::Model;
+use squeal::stability::floquet::{hill, monodromy, Floquet};
+use squeal::time_integration::SecondOrderSystem;
+
+fn state_at_zero(c: &squeal::harmonic_balance::Coefficients, omega: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = c.dofs();
+    let mut u = vec![0.0; n];
+    let mut v = vec![0.0; n];
+    for (r, k) in c.k.iter().enumerate() {
+        for d in 0..n {
+            u[d] += c.cos[r][d];
+            v[d] += omega * k[0] as f64 * c.sin[r][d];
+        }
+    }
+    (u, v)
+}
+
+fn show(name: &str, f: &Floquet) {
+    eprintln!(
+        "{name}: max Re {:.4e}, stable {}, exponents {:?}",
+        f.max_real, f.stable, f.exponents
+    );
+}
+
+/// The non-trivial exponents of `a` and `b` matched greedily; the largest
+/// distance between matched pairs.
+fn distance(a: &Floquet, b: &Floquet) -> f64 {
+    let pick = |f: &Floquet| -> Vec<[f64; 2]> {
+        f.exponents
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != f.trivial)
+            .map(|(_, e)| *e)
+            .collect()
+    };
+    let (x, mut y) = (pick(a), pick(b));
+    let mut worst = 0.0f64;
+    for e in x {
+        let (j, d) = y
+            .iter()
+            .enumerate()
+            .map(|(j, g)| (j, (e[0] - g[0]).hypot(e[1] - g[1])))
+            .min_by(|p, q| p.1.total_cmp(&q.1))
+            .unwrap();
+        worst = worst.max(d);
+        y.remove(j);
+    }
+    worst
+}
+
+/// Hill and monodromy exponents of a model's cycle at μ (Nh harmonics), with
+/// the cycle's frequency.
+fn both(model: &Model, mu: f64, nh: usize, eta: Option<Vec<f64>>) -> (Floquet, Floquet, f64) {
+    let s = Settings {
+        nh,
+        modes: ModeChoice::Count(1),
+        eta,
+        pass_unstable: false,
+        ..Default::default()
+    };
+    let ss = solve_steady_state(model, mu, &s, &mut |_| {}).unwrap();
+    assert!(ss.is_valid(), "{}", ss.solution.diagnosis);
+    let sys = SecondOrderSystem::from_model(model, mu).unwrap();
+    let w = ss.solution.omega[0];
+    let fh = hill(&sys, &ss.coefficients, w, nh).unwrap();
+    let (u0, v0) = state_at_zero(&ss.coefficients, w);
+    let fm = monodromy(&sys, &u0, &v0, w, 1e-10).unwrap();
+    show("hill", &fh);
+    show("monodromy", &fm);
+    (fh, fm, w)
+}
+
+/// van der Pol: by Liouville's formula the exponents sum to the mean of
+/// ε(1 − x²) over the cycle, and one is 0, so the other is ε(1 − ⟨x²⟩)
+/// exactly (⟨x²⟩ from the coefficients by Parseval). Both methods.
+#[test]
+fn van_der_pol_exponent_is_the_mean_of_the_negative_damping() {
+    use squeal::harmonic_balance::initialization::unstable_modes;
+    use squeal::harmonic_balance::steady_state::full_coefficients;
+    use squeal::harmonic_balance::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem};
+    for eps in [0.1, 0.5, 1.0] {
+        let sys = squeal::test_problems::van_der_pol(eps, &[1.0]);
+        let u0 = vec![0.0; 1];
+        let modes = unstable_modes(&sys, &u0).unwrap();
+        let nh = 21;
+        let mut prob = HbProblem::new(&sys, 1, nh, 128);
+        let eta = estimate_eta(&mut prob, &u0, &modes[..1], 0, 1.0).unwrap();
+        let start = initial_guess(&prob, &u0, &modes[..1], &[eta]);
+        let sol = solve(&mut prob, &start, &GchbmOptions::default());
+        assert!(sol.converged);
+        let c = full_coefficients(&mut prob, &sol.z, &sol.omega);
+        let mean_x2: f64 = c.cos[0][0].powi(2)
+            + 0.5
+                * (1..c.k.len())
+                    .map(|r| c.cos[r][0].powi(2) + c.sin[r][0].powi(2))
+                    .sum::<f64>();
+        let exact = eps * (1.0 - mean_x2);
+        let w = sol.omega[0];
+        let fh = hill(&sys, &c, w, nh).unwrap();
+        let (u, v) = state_at_zero(&c, w);
+        let fm = monodromy(&sys, &u, &v, w, 1e-11).unwrap();
+        // The monodromy integrates its own trajectory (rtol 1e-11) from the
+        // harmonic-balance state, so it meets the cycle's value less closely.
+        for (name, f, tol) in [("hill", &fh, 1e-8), ("monodromy", &fm, 1e-6)] {
+            let t = f.exponents[f.trivial];
+            assert!(
+                t[0].hypot(t[1]) < 1e-7,
+                "ε = {eps}, {name}: trivial exponent {t:?}"
+            );
+            assert!(
+                (f.max_real - exact).abs() < tol * eps,
+                "ε = {eps}, {name}: {} vs ε(1 − ⟨x²⟩) = {exact}",
+                f.max_real
+            );
+            assert!(f.stable);
+        }
+    }
+}
+
+/// The Hoffmann contact model's cycle (the one the time integration reaches):
+/// stable by both methods, the exponents agreeing to 1e-3·ω (the contact
+/// opens, so the tangent jumps and both methods converge slowly: the Hill
+/// truncation and the harmonic-balance start of the monodromy), and their sum
+/// equal to −tr(M⁻¹D) (Liouville; the contact law has no velocity term).
+#[test]
+fn hill_agrees_with_the_monodromy_matrix_on_the_hoffmann_cycle() {
+    let mut hp = HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let (fh, fm, w) = both(&hp.model(), 0.21, 10, None);
+    assert!(fh.stable && fm.stable);
+    let d = distance(&fh, &fm);
+    assert!(d < 1e-3 * w, "exponents differ by {d} (ω = {w})");
+    let trace = -2.0 * hp.c / hp.m;
+    for f in [&fh, &fm] {
+        let sum: f64 = f.exponents.iter().map(|e| e[0]).sum();
+        assert!((sum - trace).abs() < 1e-6 * w, "Σ Re s = {sum} vs {trace}");
+    }
+}
+
+/// A generated pad with three cycles near 56.2 Hz and 55.3 Hz: the small one
+/// (the contact stays closed: both methods agree to 1e-7·ω) and the large one
+/// (the contact opens) are stable, the one between them is unstable, by both
+/// methods.
+#[test]
+fn stability_tells_the_coexisting_cycles_of_a_generated_pad_apart() {
+    let mut rng = squeal::test_problems::SplitMix(7);
+    let hp = squeal::test_problems::random_hoffmann(&mut rng, 1.15);
+    let model = hp.model();
+    let (fh, fm, w) = both(&model, hp.mu, 10, None);
+    assert!(fh.stable && fm.stable);
+    assert!(distance(&fh, &fm) < 1e-7 * w);
+    let (fh, fm, w) = both(&model, hp.mu, 10, Some(vec![6e-4]));
+    assert!(!fh.stable && !fm.stable);
+    assert!(distance(&fh, &fm) < 1e-3 * w);
+    assert!((fh.max_real - fm.max_real).abs() < 1e-2 * fh.max_real);
+    let (fh, fm, _) = both(&model, hp.mu, 10, Some(vec![4e-4]));
+    assert!(fh.stable && fm.stable);
+    // From the unstable cycle's amplitude, the solver passes it and returns
+    // the large stable cycle, listing the one it passed.
+    let s = Settings {
+        nh: 10,
+        modes: ModeChoice::Count(1),
+        eta: Some(vec![6e-4]),
+        ..Default::default()
+    };
+    let ss = solve_steady_state(&model, hp.mu, &s, &mut |_| {}).unwrap();
+    assert!(ss.is_valid() && ss.stability.as_ref().unwrap().stable);
+    assert_eq!(ss.passed.len(), 1);
+    assert!(ss.passed[0].max_real > 1.0);
+    let f = ss.frequencies_hz()[0];
+    assert!((f - 55.296).abs() < 1e-3 * f, "f = {f}");
+}
