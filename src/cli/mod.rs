@@ -12,6 +12,7 @@ mod output;
 mod solve_cmd;
 mod source;
 mod stability_cmd;
+mod sweep_cmd;
 
 use std::process::ExitCode;
 
@@ -83,6 +84,10 @@ enum Command {
     /// One GCHBM steady state at μ: periodic (p = 1) or quasi-periodic (p ≥ 2)
     /// with the p frequencies as unknowns (paper §4).
     Solve(solve_cmd::SolveArgs),
+    /// GCHBM steady states along a μ grid by continuation (paper §5.3): each point
+    /// from the previous one, with the mode selection redone where the number of
+    /// unstable modes changes; points written as they finish, `--resume` reuses them.
+    Sweep(sweep_cmd::SweepArgs),
     /// Compare a GCHBM solution with a time integration: per-dof errors on peak and
     /// RMS displacement and velocity, frequencies, line amplitudes, CPU-time ratio.
     Compare(compare_cmd::CompareArgs),
@@ -101,6 +106,7 @@ pub fn main() -> ExitCode {
         Command::Stability(a) => stability_cmd::run(a),
         Command::Integrate(a) => integrate_cmd::run(a),
         Command::Solve(a) => solve_cmd::run(a),
+        Command::Sweep(a) => sweep_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
     };
     match result {

@@ -42,11 +42,30 @@ pub struct SolveArgs {
     /// Friction coefficient (default: the model's).
     #[arg(long)]
     mu: Option<f64>,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Initial amplitude factors η of eq. (38), one per mode, comma separated
+    /// (default: the describing-function estimate).
+    #[arg(long, value_delimiter = ',')]
+    eta: Vec<f64>,
+    /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// The GCHBM options shared by `solve` and `sweep`.
+#[derive(Args)]
+pub struct SolverArgs {
     /// Harmonic order Nh (eq. 14).
     #[arg(long, default_value_t = 3)]
     nh: usize,
-    /// Number p of fundamental frequencies (unstable modes), or `auto` (all
-    /// unstable modes at μ, at most 3).
+    /// Number p of fundamental frequencies (unstable modes), or `auto` (chosen by
+    /// the Floquet stability of each mode's own cycle, see docs/method.md).
     #[arg(long, default_value = "auto")]
     modes: String,
     /// Choose the unstable modes nearest to these frequencies [Hz] instead of the
@@ -67,10 +86,6 @@ pub struct SolveArgs {
     /// continuing to the next cycle (p = 1).
     #[arg(long)]
     keep_unstable: bool,
-    /// Initial amplitude factors η of eq. (38), one per mode, comma separated
-    /// (default: the describing-function estimate).
-    #[arg(long, value_delimiter = ',')]
-    eta: Vec<f64>,
     /// Equivalent linearization in J₂: describing (consistent with the harmonic
     /// balance), iwan (the paper's mean-square stiffness) or tangent (time-averaged).
     #[arg(long, value_enum, default_value = "describing")]
@@ -88,14 +103,58 @@ pub struct SolveArgs {
     /// Newton that first brings the start to the steady state.
     #[arg(long)]
     no_amplitude_control: bool,
-    /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
-    #[arg(long, value_name = "FILE")]
-    json: Option<PathBuf>,
-    /// Output folder.
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-    #[arg(long, short)]
-    quiet: bool,
+}
+
+impl SolverArgs {
+    /// The library settings (η from eq. 38's estimate unless `eta` is given).
+    pub fn settings(&self, eta: &[f64]) -> Result<Settings, Failure> {
+        let modes = if !self.select.is_empty() {
+            ModeChoice::Select(self.select.clone())
+        } else if self.modes == "auto" {
+            ModeChoice::Auto
+        } else {
+            ModeChoice::Count(self.modes.parse::<usize>().map_err(|_| {
+                Failure::bad_input(anyhow::anyhow!(
+                    "--modes {}: give a number of modes or `auto`",
+                    self.modes
+                ))
+            })?)
+        };
+        Ok(Settings {
+            nh: self.nh,
+            modes,
+            condense: match self.condense {
+                Condense::None => Condensation::None,
+                Condense::Nonlinear => Condensation::Nonlinear,
+                Condense::Gaps => Condensation::Gaps,
+            },
+            n_tau: self.n_tau,
+            eta: (!eta.is_empty()).then(|| eta.to_vec()),
+            linearization: match self.linearization {
+                LinArg::Describing => Linearization::Describing,
+                LinArg::Iwan => Linearization::Iwan,
+                LinArg::Tangent => Linearization::Tangent,
+            },
+            eps1: self.eps1,
+            eps2: self.eps2,
+            max_iterations: self.max_iterations,
+            amplitude_control: !self.no_amplitude_control,
+            resolution_check: !self.no_refine,
+            pass_unstable: !self.keep_unstable,
+        })
+    }
+
+    pub fn condense(&self) -> Condense {
+        self.condense
+    }
+}
+
+/// The library's setup failure as a CLI failure.
+pub fn setup_failure(e: SetupError) -> Failure {
+    match e {
+        SetupError::BadInput(m) | SetupError::Stable(m) => Failure::bad_input(anyhow::anyhow!(m)),
+        SetupError::Numerics(m) => Failure::not_converged(anyhow::anyhow!(m)),
+    }
 }
 
 #[derive(Serialize)]
@@ -150,50 +209,14 @@ struct Output<'a> {
 pub fn run(a: SolveArgs) -> CmdResult {
     let model = a.source.load()?;
     let mu = a.mu.unwrap_or(model.mu);
-    let modes = if !a.select.is_empty() {
-        ModeChoice::Select(a.select.clone())
-    } else if a.modes == "auto" {
-        ModeChoice::Auto
-    } else {
-        ModeChoice::Count(a.modes.parse::<usize>().map_err(|_| {
-            Failure::bad_input(anyhow::anyhow!(
-                "--modes {}: give a number of modes or `auto`",
-                a.modes
-            ))
-        })?)
-    };
-    let settings = Settings {
-        nh: a.nh,
-        modes,
-        condense: match a.condense {
-            Condense::None => Condensation::None,
-            Condense::Nonlinear => Condensation::Nonlinear,
-            Condense::Gaps => Condensation::Gaps,
-        },
-        n_tau: a.n_tau,
-        eta: (!a.eta.is_empty()).then(|| a.eta.clone()),
-        linearization: match a.linearization {
-            LinArg::Describing => Linearization::Describing,
-            LinArg::Iwan => Linearization::Iwan,
-            LinArg::Tangent => Linearization::Tangent,
-        },
-        eps1: a.eps1,
-        eps2: a.eps2,
-        max_iterations: a.max_iterations,
-        amplitude_control: !a.no_amplitude_control,
-        resolution_check: !a.no_refine,
-        pass_unstable: !a.keep_unstable,
-    };
+    let settings = a.solver.settings(&a.eta)?;
     let quiet = a.quiet;
     let mut progress = |line: &str| {
         if !quiet {
             println!("{line}");
         }
     };
-    let ss = solve_steady_state(&model, mu, &settings, &mut progress).map_err(|e| match e {
-        SetupError::BadInput(m) => Failure::bad_input(anyhow::anyhow!(m)),
-        SetupError::Numerics(m) => Failure::not_converged(anyhow::anyhow!(m)),
-    })?;
+    let ss = solve_steady_state(&model, mu, &settings, &mut progress).map_err(setup_failure)?;
     let sol = &ss.solution;
     let valid = ss.is_valid();
     let diagnosis = if sol.converged && !valid {
@@ -217,7 +240,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         p: ss.p,
         n_tau: ss.n_tau,
         linearization: settings.linearization,
-        condense: a.condense,
+        condense: a.solver.condense(),
         unknowns: ss.unknowns,
         frequencies_hz: ss.frequencies_hz(),
         iterations: sol.iterations,

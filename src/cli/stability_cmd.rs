@@ -69,7 +69,10 @@ pub fn parse_grid(text: &str) -> Result<Vec<f64>, String> {
     if count > 100_000 {
         return Err(bad(&format!("{count} points is too many (at most 100000)")));
     }
-    let mut grid: Vec<f64> = (0..count).map(|i| start + i as f64 * step).collect();
+    // Rounded to 12 decimals: 0.15, not 0.15000000000000002, in names and files.
+    let mut grid: Vec<f64> = (0..count)
+        .map(|i| ((start + i as f64 * step) * 1e12).round() / 1e12)
+        .collect();
     if let Some(last) = grid.last_mut() {
         if (stop - *last).abs() < 1e-9 * step.max(1.0) {
             *last = stop;

@@ -98,3 +98,44 @@ impl Coefficients {
         Coefficients { k, cos, sin }
     }
 }
+
+impl Coefficients {
+    /// The time-averaged kinetic energy ⟨½ u̇ᵀ M u̇⟩ = Σ_{k≠0} ¼ (k·ω)² (aₖᵀ M aₖ + bₖᵀ M bₖ)
+    /// [J] of the response with fundamentals `omega` [rad/s]: the "total
+    /// amplitude energy" of the μ sweep (paper Fig. 19 c). For the modal
+    /// amplitudes of the paper it is the same up to a constant factor.
+    pub fn mean_kinetic_energy(&self, omega: &[f64], m: &Mat<f64>) -> f64 {
+        let n = self.dofs();
+        let quad = |x: &[f64]| -> f64 {
+            (0..n)
+                .map(|i| x[i] * (0..n).map(|j| m[(i, j)] * x[j]).sum::<f64>())
+                .sum()
+        };
+        self.k
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| k.iter().any(|&x| x != 0))
+            .map(|(r, k)| {
+                let w: f64 = k.iter().zip(omega).map(|(&a, &b)| a as f64 * b).sum();
+                0.25 * w * w * (quad(&self.cos[r]) + quad(&self.sin[r]))
+            })
+            .sum()
+    }
+
+    /// Per fundamental j, the largest first-harmonic amplitude (row eⱼ) over the dofs.
+    pub fn fundamental_amplitudes(&self) -> Vec<f64> {
+        let p = self.k.first().map_or(0, Vec::len);
+        (0..p)
+            .map(|j| {
+                self.k
+                    .iter()
+                    .position(|k| k.iter().enumerate().all(|(i, &x)| x == i32::from(i == j)))
+                    .map_or(0.0, |r| {
+                        (0..self.dofs())
+                            .map(|d| self.cos[r][d].hypot(self.sin[r][d]))
+                            .fold(0.0, f64::max)
+                    })
+            })
+            .collect()
+    }
+}

@@ -5,13 +5,15 @@
 //! J₂ of eqs. (26)–(30) ([`constraint`]), the start of eq. (38)
 //! ([`initialization`]), the Levenberg–Marquardt solve ([`gchbm`]), the
 //! coefficient result format ([`coefficients`]), and the whole chain from a
-//! model to one steady state ([`steady_state`]).
+//! model to one steady state ([`steady_state`]) and from one μ to the next
+//! ([`continuation`]).
 
 pub mod aft;
 pub mod amplitude_control;
 pub mod coefficients;
 pub mod condense;
 pub mod constraint;
+pub mod continuation;
 pub mod gap_condensation;
 pub mod gchbm;
 pub mod growth_branch;

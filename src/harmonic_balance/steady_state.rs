@@ -124,6 +124,9 @@ pub enum SetupError {
     /// Statics or the CEA failed.
     #[error("{0}")]
     Numerics(String),
+    /// The sliding equilibrium is stable at μ: there is no squeal to compute.
+    #[error("{0}")]
+    Stable(String),
 }
 
 /// Per mode of a p ≥ 2 build-up: its own cycle (p = 1).
@@ -160,12 +163,16 @@ pub struct SteadyState {
     /// Unknowns of the solve (coefficients and frequencies).
     pub unknowns: usize,
     pub harmonic_count: usize,
+    /// Unstable modes of the CEA at μ.
+    pub unstable_modes: usize,
     pub modes: Vec<StartMode>,
     pub etas: Vec<f64>,
     pub build_up: Vec<BuildUpMode>,
     /// With `--modes auto`, why this p (empty otherwise).
     pub selection: String,
     pub amplitude: Option<AmplitudeResult>,
+    /// Per fundamental, the unknown whose eⱼ sine coefficient is held at 0.
+    pub phase_dofs: Vec<usize>,
     pub solution: Solution,
     /// ‖x_polished − x‖/‖x‖ of the plain harmonic-balance Newton.
     pub polish_distance: Option<f64>,
@@ -322,6 +329,8 @@ struct Prepared {
     sys: SecondOrderSystem,
     u_static: Vec<f64>,
     modes: Vec<StartMode>,
+    /// Number of unstable modes at μ.
+    unstable: usize,
     length: f64,
 }
 
@@ -342,7 +351,7 @@ fn prepare(model: &Model, mu: f64, s: &Settings) -> Result<Prepared, SetupError>
         SecondOrderSystem::from_model(model, mu).ok_or_else(|| bad("the mass matrix is singular".into()))?;
     let unstable = unstable_modes(&sys, &st.u).map_err(SetupError::Numerics)?;
     if unstable.is_empty() {
-        return Err(bad(format!("no unstable mode at μ = {mu}: the sliding equilibrium is stable, there is no squeal to compute (see `squeal stability`)")));
+        return Err(SetupError::Stable(format!("no unstable mode at μ = {mu}: the sliding equilibrium is stable, there is no squeal to compute (see `squeal stability`)")));
     }
     let mut modes = match &s.modes {
         ModeChoice::Auto => unstable[..unstable.len().min(3)].to_vec(),
@@ -390,6 +399,7 @@ fn prepare(model: &Model, mu: f64, s: &Settings) -> Result<Prepared, SetupError>
     Ok(Prepared {
         sys,
         u_static: st.u,
+        unstable: unstable.len(),
         modes,
         length: if length > 0.0 { length } else { 1e-3 },
     })
@@ -679,7 +689,7 @@ pub fn solve_steady_state(
             }
         }
     }
-    let (mut prob, ac, start, mut sol, passed) = match outcome {
+    let (prob, ac, start, sol, passed) = match outcome {
         Some(o) => o,
         None => {
             let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p_max, s.nh, n_tau)?;
@@ -695,74 +705,6 @@ pub fn solve_steady_state(
             r.history.len()
         ));
     }
-    // Resolution check.
-    let mut n_tau_now = n_tau;
-    let mut resolution = None;
-    if sol.converged && s.resolution_check {
-        let mut refinements = 0;
-        loop {
-            let fine = 2 * n_tau_now;
-            if fine.pow(p as u32) > MAX_SAMPLES {
-                // No finer grid within the budget: this one is not checked.
-                resolution = Some(Resolution {
-                    n_tau: n_tau_now,
-                    check_n_tau: None,
-                    check_j1: None,
-                    refinements,
-                    resolved: true,
-                });
-                break;
-            }
-            let mut fp = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, fine)?;
-            let ev = fp.evaluate(&sol.z, &sol.omega, false);
-            let j1 = ev.r.iter().map(|x| x * x).sum::<f64>().sqrt() / ev.scale;
-            let resolved = j1 <= RESOLUTION_TOL;
-            resolution = Some(Resolution {
-                n_tau: n_tau_now,
-                check_n_tau: Some(fine),
-                check_j1: Some(j1),
-                refinements,
-                resolved,
-            });
-            if resolved {
-                break;
-            }
-            progress(&format!(
-                "  Nτ = {n_tau_now} does not resolve the solution (residual {j1:.1e} on Nτ = {fine}): refining"
-            ));
-            let st = Start {
-                z: sol.z.clone(),
-                omega: sol.omega.clone(),
-                ..start.clone()
-            };
-            let mut fine_sol = solve(&mut *fp, &st, &gchbm_options(s));
-            if !fine_sol.converged && s.amplitude_control {
-                // Newton in (z, ω, σ) at the coarse amplitudes first.
-                let opts = AmplitudeOptions {
-                    initial_fraction: 1.0,
-                    ..Default::default()
-                };
-                let ac = amplitude_controlled(&mut *fp, &st, &opts);
-                if ac.converged {
-                    fine_sol = solve(&mut *fp, &ac.start, &gchbm_options(s));
-                }
-            }
-            if !fine_sol.converged {
-                break;
-            }
-            sol = fine_sol;
-            prob = fp;
-            n_tau_now = fine;
-            refinements += 1;
-        }
-    }
-    let stability = floquet_of(&mut *prob, &pr.sys, s.nh, &sol);
-    let polish_distance = if sol.converged {
-        polish(&mut *prob, &sol, &start.phase_dofs).map(|x| x.2)
-    } else {
-        None
-    };
-    let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
     let modes = if p == 1 && p_max > 1 {
         // The mode the chosen single cycle came from.
         let w = sol.omega[0];
@@ -777,24 +719,266 @@ pub fn solve_steady_state(
     } else {
         pr.modes.clone()
     };
-    Ok(SteadyState {
-        mu,
-        p,
-        nh: s.nh,
-        n_tau: n_tau_now,
-        unknowns: prob.len() + p,
-        harmonic_count: prob.harmonics().len() - 1,
-        modes,
-        etas,
-        build_up,
-        selection,
-        amplitude: ac,
-        solution: sol,
-        polish_distance,
-        resolution,
-        coefficients,
-        stability,
-        passed,
-        wall_time_s: clock.elapsed().as_secs_f64(),
-    })
+    let fin = Finish {
+        model,
+        pr: &pr,
+        s,
+        n_tau,
+    };
+    let mut ss = fin.run(prob, start, sol, progress)?;
+    ss.mu = mu;
+    ss.modes = modes;
+    ss.etas = etas;
+    ss.build_up = build_up;
+    ss.selection = selection;
+    ss.amplitude = ac;
+    ss.passed = passed;
+    ss.wall_time_s = clock.elapsed().as_secs_f64();
+    Ok(ss)
+}
+
+/// What every solve ends with: the resolution check, the Floquet exponents,
+/// the polish and every dof's coefficients.
+struct Finish<'a> {
+    model: &'a Model,
+    pr: &'a Prepared,
+    s: &'a Settings,
+    n_tau: usize,
+}
+
+impl<'a> Finish<'a> {
+    fn run(
+        &self,
+        mut prob: Box<dyn HarmonicBalance + 'a>,
+        start: Start,
+        mut sol: Solution,
+        progress: &mut dyn FnMut(&str),
+    ) -> Result<SteadyState, SetupError> {
+        let (model, pr, s, n_tau) = (self.model, self.pr, self.s, self.n_tau);
+        let p = prob.p();
+        // Resolution check.
+        let mut n_tau_now = n_tau;
+        let mut resolution = None;
+        if sol.converged && s.resolution_check {
+            let mut refinements = 0;
+            loop {
+                let fine = 2 * n_tau_now;
+                if fine.pow(p as u32) > MAX_SAMPLES {
+                    // No finer grid within the budget: this one is not checked.
+                    resolution = Some(Resolution {
+                        n_tau: n_tau_now,
+                        check_n_tau: None,
+                        check_j1: None,
+                        refinements,
+                        resolved: true,
+                    });
+                    break;
+                }
+                let mut fp = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, fine)?;
+                let ev = fp.evaluate(&sol.z, &sol.omega, false);
+                let j1 = ev.r.iter().map(|x| x * x).sum::<f64>().sqrt() / ev.scale;
+                let resolved = j1 <= RESOLUTION_TOL;
+                resolution = Some(Resolution {
+                    n_tau: n_tau_now,
+                    check_n_tau: Some(fine),
+                    check_j1: Some(j1),
+                    refinements,
+                    resolved,
+                });
+                if resolved {
+                    break;
+                }
+                progress(&format!(
+                    "  Nτ = {n_tau_now} does not resolve the solution (residual {j1:.1e} on Nτ = {fine}): refining"
+                ));
+                let st = Start {
+                    z: sol.z.clone(),
+                    omega: sol.omega.clone(),
+                    ..start.clone()
+                };
+                let mut fine_sol = solve(&mut *fp, &st, &gchbm_options(s));
+                if !fine_sol.converged && s.amplitude_control {
+                    // Newton in (z, ω, σ) at the coarse amplitudes first.
+                    let opts = AmplitudeOptions {
+                        initial_fraction: 1.0,
+                        ..Default::default()
+                    };
+                    let ac = amplitude_controlled(&mut *fp, &st, &opts);
+                    if ac.converged {
+                        fine_sol = solve(&mut *fp, &ac.start, &gchbm_options(s));
+                    }
+                }
+                if !fine_sol.converged {
+                    break;
+                }
+                sol = fine_sol;
+                prob = fp;
+                n_tau_now = fine;
+                refinements += 1;
+            }
+        }
+        let stability = floquet_of(&mut *prob, &pr.sys, s.nh, &sol);
+        let polish_distance = if sol.converged {
+            polish(&mut *prob, &sol, &start.phase_dofs).map(|x| x.2)
+        } else {
+            None
+        };
+        let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
+        Ok(SteadyState {
+            mu: 0.0,
+            p,
+            nh: s.nh,
+            n_tau: n_tau_now,
+            unknowns: prob.len() + p,
+            harmonic_count: prob.harmonics().len() - 1,
+            unstable_modes: pr.unstable,
+            modes: pr.modes.clone(),
+            etas: Vec::new(),
+            build_up: Vec::new(),
+            selection: String::new(),
+            amplitude: None,
+            phase_dofs: start.phase_dofs.clone(),
+            solution: sol,
+            polish_distance,
+            resolution,
+            coefficients,
+            stability,
+            passed: Vec::new(),
+            wall_time_s: 0.0,
+        })
+    }
+}
+
+/// A previous steady state to start from (a continuation's predictor): every
+/// dof's coefficients, the fundamentals, and the Nτ it was resolved on.
+#[derive(Clone, Debug)]
+pub struct WarmStart {
+    pub coefficients: Coefficients,
+    pub frequencies_hz: Vec<f64>,
+    pub n_tau: usize,
+}
+
+impl WarmStart {
+    /// The warm start of a solved state.
+    pub fn of(ss: &SteadyState) -> Self {
+        WarmStart {
+            coefficients: ss.coefficients.clone(),
+            frequencies_hz: ss.frequencies_hz(),
+            n_tau: ss.n_tau,
+        }
+    }
+}
+
+/// `prob`'s unknowns from every dof's coefficients, shifted in phase along
+/// each τⱼ so that the eⱼ row is real at its largest unknown (that unknown's
+/// sine coefficient is the phase condition): τⱼ → τⱼ + θⱼ turns row k's
+/// (a, b) into (a cos φ + b sin φ, b cos φ − a sin φ), φ = k·θ.
+pub fn start_from_coefficients(
+    prob: &dyn HarmonicBalance,
+    c: &Coefficients,
+    omega: &[f64],
+    shapes: Vec<Vec<faer::c64>>,
+) -> Start {
+    let nf = c.dofs();
+    let rows = prob.n_coef();
+    let mut full = vec![0.0; rows * nf];
+    for (r, k) in c.k.iter().enumerate() {
+        // Rows in the problem's harmonic order (the same set, looked up).
+        let Some(pr) = prob.harmonics().iter().position(|h| h == k) else {
+            continue;
+        };
+        for d in 0..nf {
+            full[coef_index(pr, false) * nf + d] = c.cos[r][d];
+            if pr > 0 {
+                full[coef_index(pr, true) * nf + d] = c.sin[r][d];
+            }
+        }
+    }
+    let mut z = prob.restrict(&full);
+    let n = prob.block();
+    let p = prob.p();
+    let mut theta = vec![0.0; p];
+    let mut phase_dofs = Vec::with_capacity(p);
+    for (j, th) in theta.iter_mut().enumerate() {
+        let r = prob.fundamental_row(j);
+        let (ca, cb) = (coef_index(r, false) * n, coef_index(r, true) * n);
+        let imax = (0..n)
+            .max_by(|&a, &b| z[ca + a].hypot(z[cb + a]).total_cmp(&z[ca + b].hypot(z[cb + b])))
+            .unwrap_or(0);
+        *th = z[cb + imax].atan2(z[ca + imax]);
+        phase_dofs.push(imax);
+    }
+    for (r, k) in prob.harmonics().iter().enumerate().skip(1) {
+        let phi: f64 = k.iter().zip(&theta).map(|(&kj, t)| kj as f64 * t).sum();
+        let (sn, cs) = phi.sin_cos();
+        let (ca, cb) = (coef_index(r, false) * n, coef_index(r, true) * n);
+        for i in 0..n {
+            let (a, b) = (z[ca + i], z[cb + i]);
+            z[ca + i] = a * cs + b * sn;
+            z[cb + i] = b * cs - a * sn;
+        }
+    }
+    for (j, &d) in phase_dofs.iter().enumerate() {
+        z[coef_index(prob.fundamental_row(j), true) * n + d] = 0.0;
+    }
+    Start {
+        z,
+        omega: omega.to_vec(),
+        shapes,
+        phase_dofs,
+    }
+}
+
+/// The steady state at `mu` started from `warm` (same p and Nh, its Nτ):
+/// GCHBM from the warm point, then the same finish as
+/// [`solve_steady_state`]. The J₂ modes are the unstable modes at `mu`
+/// nearest to the warm fundamentals. Fails (`BadInput`) when fewer modes are
+/// unstable at `mu` than `warm` has fundamentals; a non-converged result is
+/// returned as such (the caller may start afresh).
+pub fn solve_warm(
+    model: &Model,
+    mu: f64,
+    s: &Settings,
+    warm: &WarmStart,
+    progress: &mut dyn FnMut(&str),
+) -> Result<SteadyState, SetupError> {
+    let clock = Instant::now();
+    let sel = Settings {
+        modes: ModeChoice::Select(warm.frequencies_hz.clone()),
+        ..s.clone()
+    };
+    let pr = prepare(model, mu, &sel)?;
+    let p = warm.frequencies_hz.len();
+    let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, warm.n_tau)?;
+    let omega: Vec<f64> = warm
+        .frequencies_hz
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    // J₂ tracks the CEA modes in the order of the warm fundamentals.
+    let mut modes = pr.modes.clone();
+    modes.sort_by(|a, b| a.s.im.total_cmp(&b.s.im));
+    let shapes = modes.iter().map(|m| m.shape.clone()).collect();
+    let start = start_from_coefficients(&*prob, &warm.coefficients, &omega, shapes);
+    let sol = solve(&mut *prob, &start, &gchbm_options(s));
+    progress(&format!(
+        "GCHBM at μ = {mu} from the previous point: {} after {} iterations",
+        if sol.converged {
+            "converged"
+        } else {
+            "not converged"
+        },
+        sol.iterations
+    ));
+    let fin = Finish {
+        model,
+        pr: &pr,
+        s,
+        n_tau: warm.n_tau,
+    };
+    let mut ss = fin.run(prob, start, sol, progress)?;
+    ss.mu = mu;
+    ss.modes = modes;
+    ss.wall_time_s = clock.elapsed().as_secs_f64();
+    Ok(ss)
 }

@@ -1,0 +1,108 @@
+//! `squeal sweep` on the two-mode model across its second Hopf point: a
+//! stable equilibrium, a periodic solution, then tori; warm points agree with
+//! fresh solves, and an interrupted sweep resumed with `--resume` gives the
+//! same points as the uninterrupted one.
+
+mod common;
+use common::squeal;
+
+fn read(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A point without its wall time (the only field that differs between runs).
+fn strip(mut v: serde_json::Value) -> serde_json::Value {
+    v.as_object_mut().unwrap().remove("wall_time_s");
+    v
+}
+
+#[test]
+fn sweep_across_the_second_hopf_point_and_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let args = [
+        "sweep",
+        "--example",
+        "two-mode",
+        "--mu",
+        "0.14:0.2:0.02",
+        "--nh",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ];
+    let (code, text) = squeal(&args);
+    assert_eq!(code, 0, "{text}");
+    let s = read(&out.join("sweep.json"));
+    let pts = s["points"].as_array().unwrap();
+    let status: Vec<&str> = pts.iter().map(|p| p["status"].as_str().unwrap()).collect();
+    assert_eq!(status, ["stable equilibrium", "solved", "solved", "solved"]);
+    let p: Vec<u64> = pts.iter().map(|p| p["p"].as_u64().unwrap()).collect();
+    // Hopf points at μ = 0.1476 and 0.1649.
+    assert_eq!(p, [0, 1, 2, 2]);
+    assert_eq!(pts[3]["warm"], true, "μ = 0.2 continues from μ = 0.18");
+    for f in ["sweep.csv", "sweep.png", "sweep.svg", "points/003.json"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // The warm point at μ = 0.2 against a fresh solve: the same torus, to
+    // the AFT resolution tolerance (each is resolved to a residual of 1e-4 on
+    // a grid twice as fine, on different grids).
+    let hb = dir.path().join("hb.json");
+    let (code, text) = squeal(&[
+        "solve",
+        "--example",
+        "two-mode",
+        "--mu",
+        "0.2",
+        "--nh",
+        "5",
+        "--json",
+        hb.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let fresh = read(&hb);
+    for j in 0..2 {
+        let (a, b) = (
+            pts[3]["frequencies_hz"][j].as_f64().unwrap(),
+            fresh["frequencies_hz"][j].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-4 * b, "f{}: sweep {a}, solve {b}", j + 1);
+    }
+    // Interrupt: drop the last two points and the summary, then resume.
+    let before: Vec<serde_json::Value> = (0..4)
+        .map(|i| strip(read(&out.join(format!("points/{i:03}.json")))))
+        .collect();
+    for f in ["points/002.json", "points/003.json", "sweep.json"] {
+        std::fs::remove_file(out.join(f)).unwrap();
+    }
+    let (code, text) = squeal(&[&args[..], &["--resume"]].concat());
+    assert_eq!(code, 0, "{text}");
+    for (i, b) in before.iter().enumerate() {
+        let after = strip(read(&out.join(format!("points/{i:03}.json"))));
+        assert_eq!(&after, b, "point {i} differs after --resume");
+    }
+    assert_eq!(
+        read(&out.join("sweep.json"))["points"].as_array().unwrap().len(),
+        4
+    );
+}
+
+#[test]
+fn sweep_rejects_a_bad_grid_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let (code, text) = squeal(&[
+        "sweep",
+        "--example",
+        "hoffmann",
+        "--mu",
+        "0.3:0.2:x",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--mu 0.3:0.2:x"), "{text}");
+    assert!(!out.exists());
+}
