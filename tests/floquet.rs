@@ -29,17 +29,11 @@ fn show(name: &str, f: &Floquet) {
     );
 }
 
-/// The non-trivial exponents of `a` and `b` matched greedily; the largest
-/// distance between matched pairs.
+/// The exponents of `a` and `b` (all, the trivial one too: which member of
+/// a near-zero pair is called trivial can differ) matched greedily; the
+/// largest distance between matched pairs.
 fn distance(a: &Floquet, b: &Floquet) -> f64 {
-    let pick = |f: &Floquet| -> Vec<[f64; 2]> {
-        f.exponents
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != f.trivial)
-            .map(|(_, e)| *e)
-            .collect()
-    };
+    let pick = |f: &Floquet| -> Vec<[f64; 2]> { f.exponents.clone() };
     let (x, mut y) = (pick(a), pick(b));
     let mut worst = 0.0f64;
     for e in x {
@@ -176,4 +170,31 @@ fn stability_tells_the_coexisting_cycles_of_a_generated_pad_apart() {
     assert!(ss.passed[0].max_real > 1.0);
     let f = ss.frequencies_hz()[0];
     assert!((f - 55.296).abs() < 1e-3 * f, "f = {f}");
+}
+
+/// The modal Hill problem on a complete basis is the full one; on a partial
+/// basis of the two-mode model (7 dofs) the squeal exponents persist.
+#[test]
+fn modal_hill_on_a_complete_basis_is_the_full_hill() {
+    use squeal::stability::floquet::hill_modal;
+    let model = squeal::model::examples::two_mode();
+    let mu = 0.155;
+    let s = Settings {
+        nh: 5,
+        modes: ModeChoice::Count(1),
+        ..Default::default()
+    };
+    let ss = solve_steady_state(&model, mu, &s, &mut |_| {}).unwrap();
+    assert!(ss.is_valid());
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let w = ss.solution.omega[0];
+    let full = hill(&sys, &ss.coefficients, w, 5).unwrap();
+    let modal = hill_modal(&sys, &ss.coefficients, w, 5, 7).unwrap();
+    show("full", &full);
+    show("modal 7", &modal);
+    assert!(distance(&full, &modal) < 1e-6 * w);
+    let part = hill_modal(&sys, &ss.coefficients, w, 5, 5).unwrap();
+    show("modal 5", &part);
+    assert_eq!(part.stable, full.stable);
+    assert!((part.max_real - full.max_real).abs() < 0.05 * full.max_real.abs());
 }

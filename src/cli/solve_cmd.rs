@@ -286,17 +286,13 @@ pub fn run(a: SolveArgs) -> CmdResult {
         if let Some(d) = ss.polish_distance {
             println!("  plain harmonic balance from there: relative distance {d:.2e}");
         }
-        match &ss.stability {
-            Some(f) => println!(
-                "  Floquet (Hill): {} — largest non-trivial exponent {:.3e} 1/s",
+        if let Some(f) = &ss.stability {
+            println!(
+                "  Floquet (Hill{}): {} — largest non-trivial exponent {:.3e} 1/s",
+                f.basis_modes.map(|m| format!(", {m} modes")).unwrap_or_default(),
                 if f.stable { "stable" } else { "UNSTABLE" },
                 f.max_real
-            ),
-            None if ss.p == 1 && valid => println!(
-                "  Floquet: not computed (the Hill eigenproblem would exceed {} unknowns)",
-                squeal::harmonic_balance::steady_state::MAX_HILL_SIZE
-            ),
-            None => {}
+            );
         }
         if let Some(r) = &ss.resolution {
             match (r.check_n_tau, r.check_j1) {

@@ -20,7 +20,8 @@
 //! 6. every dof recovered (eq. 36 or the gap recovery) as [`Coefficients`];
 //! 7. for p = 1, the Floquet exponents by Hill's method on every dof
 //!    ([`crate::stability::floquet`]) when the eigenproblem is at most
-//!    [`MAX_HILL_SIZE`]. An unstable cycle is not what a brake settles on:
+//!    [`MAX_HILL_SIZE`], else on the largest modal basis within that size
+//!    ([`hill_modal`]). An unstable cycle is not what a brake settles on:
 //!    the growing-cycle family is then continued beyond it
 //!    ([`continue_to_steady_state`]) to the next cycle, up to
 //!    [`MAX_ALTERNATIVES`] times, and the first stable one is returned (the
@@ -38,7 +39,7 @@ use super::initialization::{estimate_eta, initial_guess, unstable_modes, StartMo
 use super::problem::{coef_index, HarmonicBalance};
 use super::{Coefficients, GapProblem, HbProblem, Partition};
 use crate::model::Model;
-use crate::stability::floquet::{hill, hill_size, Floquet};
+use crate::stability::floquet::{hill, hill_modal, hill_size, Floquet};
 use crate::statics::{solve_static, StaticOptions};
 use crate::time_integration::SecondOrderSystem;
 
@@ -453,11 +454,17 @@ fn floquet_of(
     nh: usize,
     sol: &Solution,
 ) -> Option<Floquet> {
-    if prob.p() != 1 || !sol.converged || hill_size(sys.dofs(), nh) > MAX_HILL_SIZE {
+    if prob.p() != 1 || !sol.converged {
         return None;
     }
     let c = full_coefficients(prob, &sol.z, &sol.omega);
-    hill(sys, &c, sol.omega[0], nh).ok()
+    if hill_size(sys.dofs(), nh) <= MAX_HILL_SIZE {
+        hill(sys, &c, sol.omega[0], nh).ok()
+    } else {
+        // The largest modal basis within the size limit.
+        let m = MAX_HILL_SIZE / hill_size(1, nh);
+        hill_modal(sys, &c, sol.omega[0], nh, m).ok()
+    }
 }
 
 /// One mode's own cycle (p = 1) and how it was reached.
@@ -470,9 +477,9 @@ struct Single {
 }
 
 /// The cycle of one mode, with unstable cycles passed along its
-/// growing-cycle family: a cycle counts as unstable when a non-trivial
-/// Floquet exponent other than those at the frequencies `others` [rad/s] (the
-/// other fundamentals of a torus being built) has a positive real part.
+/// growing-cycle family: a cycle counts as unstable when more of its
+/// non-trivial Floquet exponents grow than the `others` other fundamentals
+/// of a torus being built account for (one unstable pair each).
 #[allow(clippy::too_many_arguments)]
 fn settle_single(
     prob: &mut dyn HarmonicBalance,
@@ -481,7 +488,7 @@ fn settle_single(
     eta: f64,
     given_eta: bool,
     s: &Settings,
-    others: &[f64],
+    others: usize,
     progress: &mut dyn FnMut(&str),
 ) -> Single {
     let (ac, start, mut sol) = solve_from_38(prob, pr, std::slice::from_ref(mode), &[eta], given_eta, s);
@@ -492,10 +499,10 @@ fn settle_single(
     let two_pi = 2.0 * std::f64::consts::PI;
     while s.amplitude_control && s.pass_unstable && passed.len() < MAX_ALTERNATIVES {
         let Some(f) = stability.as_ref() else { break };
-        let own = f.max_real_except(sol.omega[0], others);
-        if own * two_pi / sol.omega[0] < 1e-6 {
+        if f.unstable_count(sol.omega[0]) <= 2 * others {
             break;
         }
+        let own = f.max_real;
         passed.push(PassedCycle {
             frequency_hz: sol.omega[0] / two_pi,
             amplitude: sol.z[ci].abs(),
@@ -603,7 +610,7 @@ pub fn solve_steady_state(
             etas[0],
             s.eta.is_some(),
             s,
-            &[],
+            0,
             progress,
         );
         outcome = Some((prob, sg.ac, sg.start, sg.sol, sg.passed));
@@ -612,8 +619,7 @@ pub fn solve_steady_state(
         let mut singles = Vec::new();
         for (j, m) in pr.modes.iter().enumerate() {
             let mut one = make_problem(&pr.sys, model, &pr.u_static, s.condense, 1, s.nh, n_tau)?;
-            let others: Vec<f64> = (0..p_max).filter(|&o| o != j).map(|o| pr.modes[o].s.im).collect();
-            let sg = settle_single(&mut *one, &pr, m, etas[j], false, s, &others, progress);
+            let sg = settle_single(&mut *one, &pr, m, etas[j], false, s, p_max - 1, progress);
             build_up.push(BuildUpMode {
                 cea_frequency_hz: m.s.im / two_pi,
                 converged: sg.sol.converged,

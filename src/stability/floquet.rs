@@ -42,26 +42,29 @@ pub struct Floquet {
     /// Largest real part among the non-trivial exponents [1/s].
     pub max_real: f64,
     pub stable: bool,
+    /// Modes of the reduced basis ([`hill_modal`]); none for every dof.
+    pub basis_modes: Option<usize>,
 }
 
+/// A non-trivial exponent counts as unstable when it grows by more than this
+/// per period (|ρ| > 1 + 5e-3). Where a contact opens, Hill's exponents are
+/// accurate to a few 1e-3 per period only (the Hoffmann cycle: the trivial
+/// exponent came out at 2.9e-3 per period instead of 0), so a tighter bar would
+/// call marginal cycles unstable on noise.
+pub const GROWTH_PER_PERIOD: f64 = 5e-3;
+
 impl Floquet {
-    /// The largest real part among the non-trivial exponents that do not sit
-    /// at one of the frequencies `others` [rad/s] (modulo the cycle's ω, within
-    /// 5 % of ω): the stability of a cycle as one component of a torus whose
-    /// other fundamentals are `others`.
-    pub fn max_real_except(&self, omega: f64, others: &[f64]) -> f64 {
-        let wrap = |x: f64| x - (x / omega).round() * omega;
+    /// Number of non-trivial exponents that grow by more than
+    /// [`GROWTH_PER_PERIOD`] (a complex pair counts 2): a cycle is a valid
+    /// component of a torus with q other fundamentals when at most 2q grow
+    /// (each other fundamental's mode is one unstable pair about the cycle).
+    pub fn unstable_count(&self, omega: f64) -> usize {
+        let period = 2.0 * std::f64::consts::PI / omega;
         self.exponents
             .iter()
             .enumerate()
-            .filter(|(i, _)| *i != self.trivial)
-            .filter(|(_, e)| {
-                !others
-                    .iter()
-                    .any(|&o| wrap(e[1] - o).abs() < 0.05 * omega || wrap(e[1] + o).abs() < 0.05 * omega)
-            })
-            .map(|(_, e)| e[0])
-            .fold(f64::NEG_INFINITY, f64::max)
+            .filter(|(i, e)| *i != self.trivial && e[0] * period > GROWTH_PER_PERIOD)
+            .count()
     }
 }
 
@@ -109,14 +112,14 @@ fn verdict(mut s: Vec<c64>, omega: f64) -> Floquet {
         .map(|(_, x)| x.re)
         .fold(f64::NEG_INFINITY, f64::max);
     let period = 2.0 * std::f64::consts::PI / omega;
-    // Stable when no perturbation grows by more than 1e-6 per period.
-    let stable = max_real * period < 1e-6;
+    let stable = max_real * period <= GROWTH_PER_PERIOD;
     Floquet {
         exponents: s.iter().map(|x| [x.re, x.im]).collect(),
         multiplier_moduli: s.iter().map(|x| (x.re * period).exp()).collect(),
         trivial,
         max_real,
         stable,
+        basis_modes: None,
     }
 }
 
@@ -151,57 +154,130 @@ pub fn hill(
     omega: f64,
     h: usize,
 ) -> Result<Floquet, FloquetError> {
+    hill_in_basis(sys, c, omega, h, None)
+}
+
+/// [`hill`] on the perturbations q = Φη in the span of the `m` lowest
+/// undamped modes of (K + K̄_t, M), K̄_t the cycle's mean tangent
+/// (symmetrized): a (2(2h + 1)m)² eigenproblem instead of (2(2h + 1)n)²,
+/// for models too large for the full one (the 158-dof brake). Exponents of
+/// modes far above the basis are missing; those of the squeal modes converge
+/// as m grows (see docs/method.md).
+pub fn hill_modal(
+    sys: &SecondOrderSystem,
+    c: &Coefficients,
+    omega: f64,
+    h: usize,
+    m: usize,
+) -> Result<Floquet, FloquetError> {
+    let n = sys.dofs();
+    let m = m.min(n);
+    // Mean tangent over the cycle.
+    let samples = sample_cycle(c, omega, 256);
+    let mut kbar = Mat::<f64>::zeros(n, n);
+    let (mut f, mut kt) = (vec![0.0; n], Mat::<f64>::zeros(n, n));
+    let mut ws = sys.fnl.workspace();
+    for (u, v) in &samples {
+        sys.fnl.tangent(u, v, &mut f, &mut kt, None, &mut ws);
+        kbar += &kt;
+    }
+    let ks = Mat::from_fn(n, n, |a, b| {
+        sys.k[(a, b)] + 0.5 * (kbar[(a, b)] + kbar[(b, a)]) / samples.len() as f64
+    });
+    // M = LLᵀ; L⁻¹ K_s L⁻ᵀ = V Λ Vᵀ; Φ = L⁻ᵀ V (M-orthonormal).
+    let llt = sys
+        .m
+        .llt(faer::Side::Lower)
+        .map_err(|_| FloquetError::SingularMass)?;
+    let l = llt.L().to_owned();
+    let linv = {
+        let lu = l.partial_piv_lu();
+        lu.inverse()
+    };
+    let a = &linv * &ks * linv.transpose();
+    let a = Mat::from_fn(n, n, |r, q| 0.5 * (a[(r, q)] + a[(q, r)]));
+    let (_, v) = crate::dense_eigen::symmetric_eigen(a.as_ref()).ok_or(FloquetError::Eigen)?;
+    let phi_all = linv.transpose() * v;
+    let basis = Mat::from_fn(n, m, |r, q| phi_all[(r, q)]);
+    let mut f = hill_in_basis(sys, c, omega, h, Some(&basis))?;
+    f.basis_modes = Some(m);
+    Ok(f)
+}
+
+fn hill_in_basis(
+    sys: &SecondOrderSystem,
+    c: &Coefficients,
+    omega: f64,
+    h: usize,
+    basis: Option<&Mat<f64>>,
+) -> Result<Floquet, FloquetError> {
     let p = c.k.first().map_or(1, Vec::len);
     if p != 1 {
         return Err(FloquetError::NotPeriodic(p));
     }
     let n = sys.dofs();
+    let identity;
+    let phi = match basis {
+        Some(b) => b,
+        None => {
+            identity = Mat::<f64>::identity(n, n);
+            &identity
+        }
+    };
+    let m = phi.ncols();
     let n_tau = (8 * h + 8).next_power_of_two().max(1024);
     let samples = sample_cycle(c, omega, n_tau);
-    // Fourier coefficients of the tangents, j = −2h … 2h.
+    // Fourier coefficients of the tangents on the nonlinear dofs, j = −2h … 2h.
+    let dofs = sys.nonlinear_dofs().to_vec();
+    let q = dofs.len();
     let nj = 4 * h + 1;
-    let mut kh = vec![Mat::<c64>::zeros(n, n); nj];
-    let mut ch = vec![Mat::<c64>::zeros(n, n); nj];
+    let mut kh = vec![Mat::<c64>::zeros(q, q); nj];
+    let mut ch = vec![Mat::<c64>::zeros(q, q); nj];
     let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
     let mut ws = sys.fnl.workspace();
-    let dofs = sys.nonlinear_dofs().to_vec();
-    for (m, (u, v)) in samples.iter().enumerate() {
+    for (s_i, (u, v)) in samples.iter().enumerate() {
         sys.fnl.tangent(u, v, &mut f, &mut kt, Some(&mut ct), &mut ws);
-        let tau = 2.0 * std::f64::consts::PI * m as f64 / n_tau as f64;
+        let tau = 2.0 * std::f64::consts::PI * s_i as f64 / n_tau as f64;
         for (ji, j) in (-(2 * h as i64)..=2 * h as i64).enumerate() {
             let e = c64::new((j as f64 * tau).cos(), -(j as f64 * tau).sin()) / n_tau as f64;
-            for &a in &dofs {
-                for &b in &dofs {
-                    kh[ji][(a, b)] += e * kt[(a, b)];
-                    ch[ji][(a, b)] += e * ct[(a, b)];
+            for (a, &da) in dofs.iter().enumerate() {
+                for (b, &db) in dofs.iter().enumerate() {
+                    kh[ji][(a, b)] += e * kt[(da, db)];
+                    ch[ji][(a, b)] += e * ct[(da, db)];
                 }
             }
         }
     }
+    // Reduced matrices: ΦᵀXΦ (Φ restricted to the nonlinear dofs for K̂, Ĉ).
+    let reduce = |x: &Mat<f64>| phi.transpose() * x * phi;
+    let (mr, dr, kr) = (reduce(&sys.m), reduce(&sys.d), reduce(&sys.k));
+    let phi_nl = Mat::from_fn(q, m, |a, b| c64::new(phi[(dofs[a], b)], 0.0));
+    let khr: Vec<Mat<c64>> = kh.iter().map(|x| phi_nl.transpose() * x * &phi_nl).collect();
+    let chr: Vec<Mat<c64>> = ch.iter().map(|x| phi_nl.transpose() * x * &phi_nl).collect();
     let nb = 2 * h + 1;
-    let big = nb * n;
-    let minv = inverse(&sys.m)?;
+    let big = nb * m;
+    let minv = inverse(&mr)?;
     // M0 and M1 of the quadratic s²M2 + sM1 + M0, M2 = blockdiag(M).
     let mut m0 = Mat::<c64>::zeros(big, big);
     let mut m1 = Mat::<c64>::zeros(big, big);
     for bk in 0..nb {
         let k = bk as f64 - h as f64;
         let ik = c64::new(0.0, k * omega);
-        for a in 0..n {
-            for b in 0..n {
-                let (mm, dd, kk) = (sys.m[(a, b)], sys.d[(a, b)], sys.k[(a, b)]);
-                m0[(bk * n + a, bk * n + b)] += c64::new(kk - k * k * omega * omega * mm, k * omega * dd);
-                m1[(bk * n + a, bk * n + b)] += ik * (2.0 * mm) + dd;
+        for a in 0..m {
+            for b in 0..m {
+                let (mm, dd, kk) = (mr[(a, b)], dr[(a, b)], kr[(a, b)]);
+                m0[(bk * m + a, bk * m + b)] += c64::new(kk - k * k * omega * omega * mm, k * omega * dd);
+                m1[(bk * m + a, bk * m + b)] += ik * (2.0 * mm) + dd;
             }
         }
         for bl in 0..nb {
             let l = bl as f64 - h as f64;
             let ji = (bk as i64 - bl as i64 + 2 * h as i64) as usize;
-            for &a in &dofs {
-                for &b in &dofs {
-                    let (kc, cc) = (kh[ji][(a, b)], ch[ji][(a, b)]);
-                    m0[(bk * n + a, bl * n + b)] += kc + cc * c64::new(0.0, l * omega);
-                    m1[(bk * n + a, bl * n + b)] += cc;
+            for a in 0..m {
+                for b in 0..m {
+                    let (kc, cc) = (khr[ji][(a, b)], chr[ji][(a, b)]);
+                    m0[(bk * m + a, bl * m + b)] += kc + cc * c64::new(0.0, l * omega);
+                    m1[(bk * m + a, bl * m + b)] += cc;
                 }
             }
         }
@@ -212,18 +288,18 @@ pub fn hill(
         a[(i, big + i)] = c64::new(1.0, 0.0);
     }
     for bk in 0..nb {
-        for r in 0..n {
+        for r in 0..m {
             for col in 0..big {
                 let (mut x0, mut x1) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
-                for q in 0..n {
-                    let w = minv[(r, q)];
+                for qq in 0..m {
+                    let w = minv[(r, qq)];
                     if w != 0.0 {
-                        x0 += m0[(bk * n + q, col)] * w;
-                        x1 += m1[(bk * n + q, col)] * w;
+                        x0 += m0[(bk * m + qq, col)] * w;
+                        x1 += m1[(bk * m + qq, col)] * w;
                     }
                 }
-                a[(big + bk * n + r, col)] = -x0;
-                a[(big + bk * n + r, big + col)] = -x1;
+                a[(big + bk * m + r, col)] = -x0;
+                a[(big + bk * m + r, big + col)] = -x1;
             }
         }
     }
@@ -234,7 +310,7 @@ pub fn hill(
             let (mut w, mut wk) = (0.0, 0.0);
             for bk in 0..nb {
                 let k = bk as f64 - h as f64;
-                let e2: f64 = (0..n).map(|d| u[(bk * n + d, e)].norm_sqr()).sum();
+                let e2: f64 = (0..m).map(|d| u[(bk * m + d, e)].norm_sqr()).sum();
                 w += e2;
                 wk += k * e2;
             }
@@ -242,7 +318,7 @@ pub fn hill(
         })
         .collect();
     scored.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let chosen: Vec<c64> = scored.iter().take(2 * n).map(|x| x.1).collect();
+    let chosen: Vec<c64> = scored.iter().take(2 * m).map(|x| x.1).collect();
     Ok(verdict(chosen, omega))
 }
 
