@@ -139,3 +139,39 @@ fn non_convergence_exits_3_with_history() {
     assert_eq!(v["converged"], false);
     assert!(!v["history"].as_array().unwrap().is_empty());
 }
+
+#[test]
+fn solve_out_writes_the_result_the_limit_cycles_and_the_multipliers() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let (code, text) = squeal(&[
+        "solve",
+        "--example",
+        "hoffmann",
+        "--set",
+        "knl=5e9",
+        "--mu",
+        "0.21",
+        "--nh",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    for f in [
+        "solve.json",
+        "limit_cycles.png",
+        "limit_cycles.svg",
+        "floquet.png",
+        "floquet.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("solve.json")).unwrap()).unwrap();
+    assert_eq!(v["stability"]["stable"], true);
+    assert_eq!(v["stability"]["exponents"].as_array().unwrap().len(), 4);
+    assert_eq!(v["resolution"]["resolved"], true);
+    assert!(v["passed_cycles"].as_array().unwrap().is_empty());
+}

@@ -106,3 +106,90 @@ fn sweep_rejects_a_bad_grid_and_writes_nothing() {
     assert!(text.contains("--mu 0.3:0.2:x"), "{text}");
     assert!(!out.exists());
 }
+
+/// A sweep killed (SIGKILL) after its first finished points leaves only
+/// whole point files; `--resume` completes it with the same points as an
+/// uninterrupted run (wall times aside), and two uninterrupted runs are
+/// identical.
+#[test]
+fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let run_args = |out: &std::path::Path| -> Vec<String> {
+        [
+            "sweep",
+            "--example",
+            "hoffmann",
+            "--set",
+            "knl=5e9",
+            "--mu",
+            "0.2:0.3:0.01",
+            "--nh",
+            "6",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let (full, again, killed) = (
+        dir.path().join("full"),
+        dir.path().join("again"),
+        dir.path().join("killed"),
+    );
+    for out in [&full, &again] {
+        let a = run_args(out);
+        let (code, text) = squeal(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(code, 0, "{text}");
+    }
+    let points = |out: &std::path::Path| -> Vec<serde_json::Value> {
+        (0..11)
+            .map(|i| strip(read(&out.join(format!("points/{i:03}.json")))))
+            .collect()
+    };
+    let (pf, pa) = (points(&full), points(&again));
+    for i in 0..11 {
+        assert!(pf[i] == pa[i], "point {i} differs between two uninterrupted runs");
+    }
+    // Start, wait for three finished points, kill.
+    let mut child = common::squeal_cmd()
+        .args(run_args(&killed))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !killed.join("points/002.json").exists() && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done: Vec<_> = std::fs::read_dir(killed.join("points")).unwrap().collect();
+    assert!(
+        !done.is_empty() && done.len() < 11,
+        "{} points before the kill",
+        done.len()
+    );
+    for e in &done {
+        let p = e.as_ref().unwrap().path();
+        // Every file present is a whole point (atomic writes), no temporary left.
+        assert_eq!(
+            p.extension().and_then(|x| x.to_str()),
+            Some("json"),
+            "{}",
+            p.display()
+        );
+        read(&p);
+    }
+    let a = [run_args(&killed), vec!["--resume".to_string()]].concat();
+    let (code, text) = squeal(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{text}");
+    // Exact: a resumed point reads its predecessor from JSON, which
+    // round-trips f64 exactly (serde_json's float_roundtrip).
+    let pk = points(&killed);
+    for i in 0..11 {
+        assert!(pk[i] == pf[i], "point {i} differs after the kill and --resume");
+    }
+}

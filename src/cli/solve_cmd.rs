@@ -308,6 +308,45 @@ pub fn run(a: SolveArgs) -> CmdResult {
         }
     }
     write_result(a.json.as_deref(), a.out.as_deref(), "solve.json", &out)?;
+    if let (Some(dir), true) = (a.out.as_deref(), valid) {
+        let pairs: Vec<(usize, usize, String)> = model
+            .contacts
+            .iter()
+            .enumerate()
+            .take(4)
+            .map(|(i, c)| (c.pad_tangent, c.pad_normal, format!("contact {i}")))
+            .collect();
+        let periods = if ss.p == 1 { 1.0 } else { 60.0 };
+        let mut files = squeal::report::steady_state::limit_cycle_figure(
+            &ss.coefficients,
+            &out.frequencies_hz,
+            &pairs,
+            periods,
+            &dir.join("limit_cycles"),
+        )
+        .map_err(Failure::io)?
+        .to_vec();
+        if let Some(f) = &ss.stability {
+            files.extend(
+                squeal::report::steady_state::multiplier_figure(
+                    f,
+                    ss.solution.omega[0],
+                    &dir.join("floquet"),
+                )
+                .map_err(Failure::io)?,
+            );
+        }
+        if !a.quiet {
+            println!(
+                "  figures: {}",
+                files
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
     if !valid {
         return Err(Failure::not_converged(anyhow::anyhow!(
             "GCHBM did not converge: {diagnosis} (history in the JSON)"
