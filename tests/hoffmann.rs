@@ -4,25 +4,11 @@
 
 use squeal::model::examples::HoffmannParams;
 use squeal::stability::{sweep, Crossing, SweepOptions};
-
-/// A deterministic generator of parameter sets (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-}
+use squeal::test_problems::SplitMix;
 
 /// Parameter sets whose flutter onset lies in (0.05, 1.5).
 fn parameter_sets(seed: u64, count: usize, damped: bool) -> Vec<HoffmannParams> {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix(seed);
     let mut out = Vec::new();
     while out.len() < count {
         let p = HoffmannParams {
