@@ -345,3 +345,76 @@ fn integrate_and_compare_reject_bad_options() {
     );
     fs::remove_file(&junk).unwrap();
 }
+
+/// More malformed files, each (edit, phrases the message must hold).
+#[test]
+fn more_malformed_files_are_rejected_with_file_and_field() {
+    type Edit = fn(&mut String, &mut String, &mut String, &mut String);
+    let cases: [(&str, Edit, &[&str]); 12] = [
+        (
+            "inf entry",
+            |_, _, k, _| *k = k.replace("1.7e4", "inf"),
+            &["K.mtx", "line 5", "not a finite number"],
+        ),
+        (
+            "empty matrix file",
+            |_, m, _, _| m.clear(),
+            &["M.mtx", "the file is empty", "model.mass"],
+        ),
+        (
+            "no Matrix Market banner",
+            |_, m, _, _| *m = m.replace("%%MatrixMarket matrix coordinate real symmetric\n", ""),
+            &["M.mtx", "line 1", "banner"],
+        ),
+        (
+            "entry index out of range",
+            |_, m, _, _| *m = m.replace("2 2 1.0", "3 1 1.0"),
+            &["M.mtx", "line 4", "row index `3` is out of range"],
+        ),
+        (
+            "fewer entries than declared",
+            |_, m, _, _| *m = m.replace("2 2 2\n", "2 2 3\n"),
+            &["M.mtx", "declares 3 value(s)"],
+        ),
+        (
+            "μ is not a number",
+            |t, _, _, _| *t = t.replace("mu = 0.3", "mu = \"high\""),
+            &["model.toml", "line 14", "expected f64"],
+        ),
+        (
+            "a value beyond the floating-point range",
+            |t, _, _, _| *t = t.replace("kl = 1.0e5", "kl = 1.0e400"),
+            &["model.toml", "line 19", "overflowed"],
+        ),
+        (
+            "sliding direction 0",
+            |t, _, _, _| *t = t.replace("sliding = 1", "sliding = 0"),
+            &["model.toml", "contact[0].sliding", "+1 or -1"],
+        ),
+        (
+            "zero contact stiffness",
+            |t, _, _, _| *t = t.replace("kl = 1.0e5", "kl = 0.0"),
+            &["model.toml", "contact[0].kl", "must be positive"],
+        ),
+        (
+            "softening cubic term",
+            |t, _, _, _| *t = t.replace("knl = 0.0", "knl = -1.0e9"),
+            &["model.toml", "contact[0].knl", "≥ 0"],
+        ),
+        (
+            "fractional dof count",
+            |t, _, _, _| *t = t.replace("dofs = 2", "dofs = 2.5"),
+            &["model.toml", "line 4", "expected i64"],
+        ),
+        (
+            "singular mass (a massless dof)",
+            |_, m, _, _| *m = "%%MatrixMarket matrix coordinate real symmetric\n2 2 1\n1 1 1.0\n".into(),
+            &["M.mtx", "model.mass", "singular or indefinite"],
+        ),
+    ];
+    for (name, edit, phrases) in cases {
+        let c = Case::new(edit);
+        eprintln!("case: {name}");
+        expect_rejected(&c.model(), &[], phrases);
+    }
+}

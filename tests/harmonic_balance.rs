@@ -571,3 +571,64 @@ fn amplitude_control_reaches_the_same_cycle_on_every_condensation_level() {
     let f = w0 / std::f64::consts::TAU;
     assert!((f - 56.05095).abs() < 1e-4 * 56.05, "f = {f}");
 }
+
+/// A warm start from every dof's coefficients (the μ continuation's
+/// predictor) undoes any phase shift of the solution: from the cycle shifted
+/// by an arbitrary phase, the start is again an exact harmonic-balance
+/// solution with its phase condition met, on every condensation level.
+#[test]
+fn warm_start_from_phase_shifted_coefficients_is_a_solution() {
+    use squeal::harmonic_balance::steady_state::{
+        full_coefficients, solve_steady_state, start_from_coefficients, ModeChoice, Settings,
+    };
+    let mut hp = examples::HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let model = hp.model();
+    let mu = 0.21;
+    let s = Settings {
+        nh: 8,
+        modes: ModeChoice::Count(1),
+        n_tau: Some(256),
+        resolution_check: false,
+        ..Default::default()
+    };
+    let ss = solve_steady_state(&model, mu, &s, &mut |_| {}).unwrap();
+    assert!(ss.is_valid());
+    // Shift τ by θ: row k's (a, b) → (a cos kθ + b sin kθ, b cos kθ − a sin kθ).
+    let theta = 1.234;
+    let mut c = ss.coefficients.clone();
+    for (r, k) in c.k.clone().iter().enumerate() {
+        let (sn, cs) = (k[0] as f64 * theta).sin_cos();
+        for d in 0..c.dofs() {
+            let (a, b) = (c.cos[r][d], c.sin[r][d]);
+            c.cos[r][d] = a * cs + b * sn;
+            c.sin[r][d] = b * cs - a * sn;
+        }
+    }
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let n = model.dofs();
+    let part = squeal::harmonic_balance::Partition::new(n, &model.nonlinear_dof_list());
+    let mut probs: Vec<Box<dyn HarmonicBalance>> = vec![
+        Box::new(HbProblem::new(&sys, 1, 8, 256)),
+        Box::new(HbProblem::condensed(&sys, 1, 8, 256, part)),
+        Box::new(GapProblem::new(&sys, 1, 8, 256, &st.u).unwrap()),
+    ];
+    for prob in probs.iter_mut() {
+        let start = start_from_coefficients(&**prob, &c, &ss.solution.omega, vec![]);
+        let ev = prob.evaluate(&start.z, &start.omega, false);
+        let j1 = ev.r.iter().map(|x| x * x).sum::<f64>().sqrt() / ev.scale;
+        assert!(j1 < 1e-8, "relative residual {j1:e} of the warm start");
+        let row = prob.fundamental_row(0);
+        let blk = prob.block();
+        assert_eq!(start.z[2 * row * blk + start.phase_dofs[0]], 0.0);
+        assert!(start.z[(2 * row - 1) * blk + start.phase_dofs[0]] > 0.0);
+        // And it recovers the unshifted solution's coefficients up to the phase.
+        let back = full_coefficients(&mut **prob, &start.z, &start.omega);
+        let a0: f64 = (0..n).map(|d| back.cos[1][d].hypot(back.sin[1][d])).sum();
+        let a1: f64 = (0..n)
+            .map(|d| ss.coefficients.cos[1][d].hypot(ss.coefficients.sin[1][d]))
+            .sum();
+        assert!((a0 - a1).abs() < 1e-9 * a1);
+    }
+}
