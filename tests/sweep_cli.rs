@@ -166,23 +166,24 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let done: Vec<_> = std::fs::read_dir(killed.join("points")).unwrap().collect();
-    assert!(
-        !done.is_empty() && done.len() < 11,
-        "{} points before the kill",
-        done.len()
-    );
-    for e in &done {
-        let p = e.as_ref().unwrap().path();
-        // Every file present is a whole point (atomic writes), no temporary left.
-        assert_eq!(
-            p.extension().and_then(|x| x.to_str()),
-            Some("json"),
-            "{}",
-            p.display()
-        );
-        read(&p);
+    // Every point file present is whole (atomic writes). A SIGKILL can leave
+    // the writer's hidden temporary (`.NNN.json.tmp-PID`) beside them: no
+    // process survives to remove it, and `--resume` never reads it.
+    let mut done = 0;
+    for e in std::fs::read_dir(killed.join("points")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_str().unwrap().to_string();
+        if name.ends_with(".json") && !name.starts_with('.') {
+            read(&p);
+            done += 1;
+        } else {
+            assert!(
+                name.starts_with('.') && name.contains(".json.tmp-"),
+                "unexpected file {name}"
+            );
+        }
     }
+    assert!(done > 0 && done < 11, "{done} points before the kill");
     let a = [run_args(&killed), vec!["--resume".to_string()]].concat();
     let (code, text) = squeal(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(code, 0, "{text}");
