@@ -68,23 +68,10 @@ struct Point {
     selection: String,
     diagnosis: String,
     wall_time_s: f64,
+    /// Every dof's coefficients (in the point file; dropped once written, so
+    /// the summary lists the points without them).
+    #[serde(skip_serializing_if = "Option::is_none")]
     coefficients: Option<Coefficients>,
-}
-
-/// The summary row of a point (no coefficients).
-#[derive(Serialize)]
-struct Row<'a> {
-    index: usize,
-    mu: f64,
-    status: &'a str,
-    warm: bool,
-    p: usize,
-    frequencies_hz: &'a [f64],
-    energy_j: f64,
-    fundamental_amplitudes: &'a [f64],
-    floquet_stable: Option<bool>,
-    iterations: usize,
-    wall_time_s: f64,
 }
 
 #[derive(Serialize)]
@@ -93,7 +80,7 @@ struct Summary<'a> {
     command: &'static str,
     model: String,
     key: &'a str,
-    points: Vec<Row<'a>>,
+    points: &'a [Point],
     solved: usize,
     failed: usize,
     warm_starts: usize,
@@ -137,7 +124,10 @@ pub fn run(a: SweepArgs) -> CmdResult {
                     }),
                     _ => None,
                 };
-                points.push(pt);
+                points.push(Point {
+                    coefficients: None,
+                    ..pt
+                });
                 continue;
             }
         }
@@ -219,7 +209,10 @@ pub fn run(a: SweepArgs) -> CmdResult {
             );
         }
         write_json(&path, &pt)?;
-        points.push(pt);
+        points.push(Point {
+            coefficients: None,
+            ..pt
+        });
     }
     let solved = points.iter().filter(|p| p.status == "solved").count();
     let failed = points.iter().filter(|p| p.status == "failed").count();
@@ -228,22 +221,7 @@ pub fn run(a: SweepArgs) -> CmdResult {
         command: "sweep",
         model: a.source.describe(),
         key: &key,
-        points: points
-            .iter()
-            .map(|p| Row {
-                index: p.index,
-                mu: p.mu,
-                status: &p.status,
-                warm: p.warm,
-                p: p.p,
-                frequencies_hz: &p.frequencies_hz,
-                energy_j: p.energy_j,
-                fundamental_amplitudes: &p.fundamental_amplitudes,
-                floquet_stable: p.floquet_stable,
-                iterations: p.iterations,
-                wall_time_s: p.wall_time_s,
-            })
-            .collect(),
+        points: &points,
         solved,
         failed,
         warm_starts: points.iter().filter(|p| p.warm).count(),

@@ -127,14 +127,11 @@ impl Coefficients {
         let p = self.k.first().map_or(0, Vec::len);
         (0..p)
             .map(|j| {
-                self.k
-                    .iter()
-                    .position(|k| k.iter().enumerate().all(|(i, &x)| x == i32::from(i == j)))
-                    .map_or(0.0, |r| {
-                        (0..self.dofs())
-                            .map(|d| self.cos[r][d].hypot(self.sin[r][d]))
-                            .fold(0.0, f64::max)
-                    })
+                super::problem::find_fundamental_row(&self.k, j).map_or(0.0, |r| {
+                    (0..self.dofs())
+                        .map(|d| self.cos[r][d].hypot(self.sin[r][d]))
+                        .fold(0.0, f64::max)
+                })
             })
             .collect()
     }

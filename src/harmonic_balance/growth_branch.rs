@@ -122,16 +122,24 @@ fn tangent(j: &Mat<f64>, prev: &[f64]) -> Option<Vec<f64>> {
     t.iter().all(|v| v.is_finite()).then(|| unit(t))
 }
 
-/// Newton on F(x) = 0 plus `extra` (one more row: g·x = c), from x.
-fn correct(fam: &mut Family, mut x: Vec<f64>, g: &[f64], c: f64, tol: f64) -> Option<(Vec<f64>, usize)> {
+/// Newton on F(x) = 0 plus `extra` (one more row: g·x = c), from x. Returns
+/// the point, the Jacobian of F there (for the next tangent) and the
+/// iteration count.
+fn correct(
+    fam: &mut Family,
+    mut x: Vec<f64>,
+    g: &[f64],
+    c: f64,
+    tol: f64,
+) -> Option<(Vec<f64>, Mat<f64>, usize)> {
     let n = x.len();
     for it in 0..12 {
         let (f, j, rel) = fam.eval(&x, true)?;
+        let j = j?;
         let gx: f64 = g.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>() - c;
         if rel < tol && gx.abs() < 1e-12 {
-            return Some((x, it));
+            return Some((x, j, it));
         }
-        let j = j?;
         let m = f.len();
         let a = Mat::from_fn(n, n, |r, col| if r < m { j[(r, col)] } else { g[col] });
         let rhs = Col::from_fn(n, |r| if r < m { -f[r] } else { -gx });
@@ -187,7 +195,7 @@ pub fn continue_to_steady_state(
         let pred: Vec<f64> = x.iter().zip(&t).map(|(a, b)| a + h * b).collect();
         let c: f64 = t.iter().zip(&pred).map(|(a, b)| a * b).sum();
         match correct(&mut fam, pred, &t, c, opt.tol) {
-            Some((xn, its)) => {
+            Some((xn, jn, its)) => {
                 let (zn, wn, sn) = fam.unscale(&xn);
                 history.push(AmplitudeStep {
                     amplitudes: vec![zn[fam.ci]],
@@ -209,12 +217,11 @@ pub fn continue_to_steady_state(
                     xi[ns] = 0.0;
                     let mut g = vec![0.0; nx];
                     g[ns] = 1.0;
-                    let (xs, _) = correct(&mut fam, xi, &g, 0.0, opt.tol)?;
+                    let (xs, _, _) = correct(&mut fam, xi, &g, 0.0, opt.tol)?;
                     let (z, omega, sigma) = fam.unscale(&xs);
                     return Some(BranchPoint { z, omega, sigma });
                 }
-                let (_, j, _) = fam.eval(&xn, true)?;
-                t = tangent(j.as_ref()?, &t)?;
+                t = tangent(&jn, &t)?;
                 x = xn;
                 if its <= 3 {
                     h = (1.5 * h).min(opt.max_step);

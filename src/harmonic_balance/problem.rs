@@ -108,10 +108,14 @@ pub trait HarmonicBalance {
 
 /// The row of eⱼ in a harmonic set.
 pub fn fundamental_row(harmonics: &[Vec<i32>], j: usize) -> usize {
+    find_fundamental_row(harmonics, j).expect("eⱼ is in every harmonic set with Nh ≥ 1")
+}
+
+/// The row of eⱼ in a list of harmonics, if it is there.
+pub fn find_fundamental_row(harmonics: &[Vec<i32>], j: usize) -> Option<usize> {
     harmonics
         .iter()
         .position(|k| k.iter().enumerate().all(|(i, &x)| x == i32::from(i == j)))
-        .expect("eⱼ is in every harmonic set with Nh ≥ 1")
 }
 
 /// k·ω of each harmonic row.

@@ -458,12 +458,18 @@ fn floquet_of(
         return None;
     }
     let c = full_coefficients(prob, &sol.z, &sol.omega);
+    floquet_of_cycle(sys, nh, &c, sol.omega[0])
+}
+
+/// Floquet exponents of the cycle with every dof's coefficients `c` and
+/// fundamental `omega`: Hill on every dof, or on the largest modal basis
+/// within [`MAX_HILL_SIZE`].
+fn floquet_of_cycle(sys: &SecondOrderSystem, nh: usize, c: &Coefficients, omega: f64) -> Option<Floquet> {
     if hill_size(sys.dofs(), nh) <= MAX_HILL_SIZE {
-        hill(sys, &c, sol.omega[0], nh).ok()
+        hill(sys, c, omega, nh).ok()
     } else {
-        // The largest modal basis within the size limit.
         let m = MAX_HILL_SIZE / hill_size(1, nh);
-        hill_modal(sys, &c, sol.omega[0], nh, m).ok()
+        hill_modal(sys, c, omega, nh, m).ok()
     }
 }
 
@@ -600,7 +606,8 @@ pub fn solve_steady_state(
     ));
     let mut build_up = Vec::new();
     let mut selection = String::new();
-    // (problem, ac, start, solution, passed cycles) of the answer.
+    // (problem, ac, start, solution, passed cycles) of the answer; no
+    // problem: the p_max one above.
     let mut outcome = None;
     if p_max == 1 {
         let sg = settle_single(
@@ -613,7 +620,7 @@ pub fn solve_steady_state(
             0,
             progress,
         );
-        outcome = Some((prob, sg.ac, sg.start, sg.sol, sg.passed));
+        outcome = Some((None, sg.ac, sg.start, sg.sol, sg.passed));
     } else if s.amplitude_control && s.eta.is_none() {
         // Build-up: each mode's own cycle (unstable only towards the others).
         let mut singles = Vec::new();
@@ -660,19 +667,14 @@ pub fn solve_steady_state(
                 singles[j].1.sol.omega[0] / two_pi
             );
             let (one, sg) = singles.swap_remove(j);
-            outcome = Some((one, sg.ac, sg.start, sg.sol, sg.passed));
+            outcome = Some((Some(one), sg.ac, sg.start, sg.sol, sg.passed));
         } else if singles.iter().all(|(_, sg)| sg.sol.converged) {
             let cycles: Vec<(Vec<f64>, f64, usize)> = singles
                 .iter()
                 .map(|(_, sg)| (sg.sol.z.clone(), sg.sol.omega[0], sg.start.phase_dofs[0]))
                 .collect();
-            let full_static: Vec<f64> = {
-                let nf = pr.sys.dofs();
-                let mut f = vec![0.0; prob.n_coef() * nf];
-                f[..nf].copy_from_slice(&pr.u_static[..nf]);
-                f
-            };
-            let z_static = prob.restrict(&full_static);
+            // The static state alone: eq. (38) with no mode.
+            let z_static = initial_guess(&*prob, &pr.u_static, &[], &[]).z;
             let shapes = pr.modes.iter().map(|m| m.shape.clone()).collect();
             let combined = combine_cycles(&*prob, &z_static, &cycles, shapes);
             let ac = amplitude_controlled(
@@ -689,16 +691,15 @@ pub fn solve_steady_state(
                 if s.modes == ModeChoice::Auto {
                     selection = format!("p = {p_max}: no single-mode cycle is Floquet-stable");
                 }
-                outcome = Some((prob, Some(ac), start, sol, Vec::new()));
+                outcome = Some((None, Some(ac), start, sol, Vec::new()));
             } else {
                 progress("  build-up start did not converge; starting from eq. (38)");
             }
         }
     }
     let (prob, ac, start, sol, passed) = match outcome {
-        Some(o) => o,
+        Some((one, ac, start, sol, passed)) => (one.unwrap_or(prob), ac, start, sol, passed),
         None => {
-            let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p_max, s.nh, n_tau)?;
             let (ac, start, sol) = solve_from_38(&mut *prob, &pr, &pr.modes, &etas, s.eta.is_some(), s);
             (prob, ac, start, sol, Vec::new())
         }
@@ -823,13 +824,17 @@ impl<'a> Finish<'a> {
                 refinements += 1;
             }
         }
-        let stability = floquet_of(&mut *prob, &pr.sys, s.nh, &sol);
         let polish_distance = if sol.converged {
             polish(&mut *prob, &sol, &start.phase_dofs).map(|x| x.2)
         } else {
             None
         };
         let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
+        let stability = if p == 1 && sol.converged {
+            floquet_of_cycle(&pr.sys, s.nh, &coefficients, sol.omega[0])
+        } else {
+            None
+        };
         Ok(SteadyState {
             mu: 0.0,
             p,

@@ -330,6 +330,8 @@ struct Variational<'a> {
     ct: Mat<f64>,
     f: Vec<f64>,
     a: Vec<f64>,
+    /// −M⁻¹[K + K_t, D + C_t] (n × 2n), rebuilt at every evaluation.
+    bmat: Mat<f64>,
     ws: crate::nonlinear::Workspace,
     scratch: crate::time_integration::system::Scratch,
 }
@@ -351,7 +353,7 @@ impl Rhs for Variational<'_> {
             .fnl
             .tangent(u, v, &mut self.f, &mut self.kt, Some(&mut self.ct), &mut self.ws);
         // B = −M⁻¹[K + K_t, D + C_t] (n × 2n); Φ' = [[0, I], B] Φ, column-major Φ.
-        let mut bmat = Mat::<f64>::zeros(n, n2);
+        let bmat = &mut self.bmat;
         for r in 0..n {
             for c in 0..n {
                 let (mut sk, mut sd) = (0.0, 0.0);
@@ -394,6 +396,7 @@ pub fn monodromy(
         ct: Mat::zeros(n, n),
         f: vec![0.0; n],
         a: vec![0.0; n],
+        bmat: Mat::zeros(n, 2 * n),
         ws: sys.fnl.workspace(),
         scratch: sys.scratch(),
     };
