@@ -14,7 +14,8 @@
 //!   Hopf points versus μ;
 //! - [`time_integration`]: explicit and implicit integrators, runs to the
 //!   stationary state;
-//! - [`report`]: figures and tables;
+//! - [`report`]: figures, tables and the study page;
+//! - [`study`]: the choice of the study cases and the paper's reference numbers;
 //! - [`atomic_file`]: result files written atomically.
 
 // Index loops mirror the equations in the numerical kernels; iterator chains
@@ -35,5 +36,6 @@ pub mod signal;
 pub mod stability;
 pub mod statics;
 pub mod steady_response;
+pub mod study;
 pub mod test_problems;
 pub mod time_integration;

@@ -3,6 +3,8 @@
 //! limit cycles, Fig. 17, and Floquet multipliers).
 
 pub mod coalescence;
+pub mod html;
 pub mod plot;
 pub mod spectra;
 pub mod steady_state;
+pub mod study;
