@@ -5,8 +5,10 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use squeal::harmonic_balance::constraint::Linearization;
+use squeal::harmonic_balance::continuation::{step, Previous};
 use squeal::harmonic_balance::steady_state::{
-    solve_steady_state, BuildUpMode, Condensation, ModeChoice, PassedCycle, Resolution, Settings, SetupError,
+    default_n_tau, BuildUpMode, Condensation, ModeChoice, PassedCycle, Resolution, Settings, SetupError,
+    WarmStart,
 };
 use squeal::harmonic_balance::{AmplitudeStep, Coefficients, Iteration};
 use squeal::stability::floquet::Floquet;
@@ -48,6 +50,11 @@ pub struct SolveArgs {
     /// (default: the describing-function estimate).
     #[arg(long, value_delimiter = ',')]
     eta: Vec<f64>,
+    /// Start from a solution at a nearby μ (a solve.json or a sweep point
+    /// file): the continuation step of `squeal sweep`, solved afresh when the
+    /// warm result is not acceptable (docs/method.md).
+    #[arg(long, value_name = "FILE", conflicts_with = "eta")]
+    warm: Option<PathBuf>,
     /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -149,6 +156,52 @@ impl SolverArgs {
     }
 }
 
+/// The fields of a solution file that a warm start reads.
+#[derive(serde::Deserialize)]
+struct WarmFile {
+    frequencies_hz: Vec<f64>,
+    n_tau: usize,
+    unstable_modes: usize,
+    coefficients: Option<Coefficients>,
+    #[serde(default)]
+    converged: Option<bool>,
+    #[serde(default)]
+    status: Option<String>,
+}
+
+/// The predictor from a solve.json or a sweep point file.
+fn read_warm(path: &std::path::Path, s: &Settings) -> Result<Previous, Failure> {
+    let bad = |m: String| Failure::bad_input(anyhow::anyhow!("{}: {m}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let w: WarmFile = serde_json::from_str(&text).map_err(|e| {
+        bad(format!(
+            "not a solution file: {e}\n  fix: give a solve.json or a sweep point (points/NNN.json)"
+        ))
+    })?;
+    if w.converged == Some(false) || w.status.as_deref().is_some_and(|st| st != "solved") {
+        return Err(bad(
+            "[converged] is false: a warm start needs a solved point".into()
+        ));
+    }
+    let coefficients = w
+        .coefficients
+        .ok_or_else(|| bad("[coefficients] missing".into()))?;
+    coefficients
+        .validate(w.frequencies_hz.len())
+        .map_err(|e| bad(format!("[coefficients] {e}")))?;
+    if w.frequencies_hz.is_empty() || w.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(bad("[frequencies_hz] must be positive".into()));
+    }
+    Ok(Previous {
+        warm: WarmStart {
+            coefficients,
+            frequencies_hz: w.frequencies_hz,
+            n_tau: w.n_tau.max(s.n_tau.unwrap_or(0)).max(default_n_tau(s.nh)),
+        },
+        unstable_modes: w.unstable_modes,
+    })
+}
+
 /// The library's setup failure as a CLI failure.
 pub fn setup_failure(e: SetupError) -> Failure {
     match e {
@@ -192,6 +245,12 @@ struct Output<'a> {
     real_parts: &'a [f64],
     eta: &'a [f64],
     history: &'a [Iteration],
+    /// Unstable modes of the CEA at μ.
+    unstable_modes: usize,
+    /// Started from --warm and kept (else solved afresh).
+    warm: bool,
+    /// Why the --warm start was not kept.
+    restart_reason: Option<String>,
     build_up: &'a [BuildUpMode],
     /// With --modes auto: why this p.
     selection: &'a str,
@@ -216,7 +275,12 @@ pub fn run(a: SolveArgs) -> CmdResult {
             println!("{line}");
         }
     };
-    let ss = solve_steady_state(&model, mu, &settings, &mut progress).map_err(setup_failure)?;
+    let prev = match &a.warm {
+        Some(path) => Some(read_warm(path, &settings)?),
+        None => None,
+    };
+    let (ss, warm, restart_reason) = step(&model, mu, &settings, prev.as_ref(), &mut progress);
+    let ss = ss.map_err(setup_failure)?;
     let sol = &ss.solution;
     let valid = ss.is_valid();
     let diagnosis = if sol.converged && !valid {
@@ -249,6 +313,9 @@ pub fn run(a: SolveArgs) -> CmdResult {
         real_parts: &sol.real_parts,
         eta: &ss.etas,
         history: &sol.history,
+        unstable_modes: ss.unstable_modes,
+        warm,
+        restart_reason,
         build_up: &ss.build_up,
         selection: &ss.selection,
         amplitude_control: ss.amplitude.as_ref().map(|r| AmplitudeControl {

@@ -693,7 +693,22 @@ pub fn solve_steady_state(
                 }
                 outcome = Some((None, Some(ac), start, sol, Vec::new()));
             } else {
-                progress("  build-up start did not converge; starting from eq. (38)");
+                // (Tried and dropped: the least unstable cycle whole with the
+                // others at 10 % of their own. On the brake at μ = 0.3 the
+                // amplitude control found that small component decaying,
+                // σ = −3.6 1/s, and stalled.)
+                progress(&format!(
+                    "  build-up start did not converge (amplitude control: {}, {} steps{}; GCHBM: {}, J1 = {:.2e}, J2 = {:.2e}); starting from eq. (38)",
+                    ac.diagnosis,
+                    ac.history.len(),
+                    ac.history
+                        .last()
+                        .map(|h| format!(", last σ = {:?} 1/s at A = {:?}", h.sigma, h.amplitudes))
+                        .unwrap_or_default(),
+                    sol.diagnosis,
+                    sol.j1,
+                    sol.j2
+                ));
             }
         }
     }
