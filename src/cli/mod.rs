@@ -4,11 +4,14 @@
 //! Exit codes: 0 success, 1 an I/O or internal failure, 2 bad input (usage,
 //! model files, options), 3 a solver that did not converge.
 
+mod bench_cmd;
 mod build_cmd;
 mod compare_cmd;
 mod integrate_cmd;
 mod model_cmd;
 mod output;
+mod run_cmd;
+mod run_report;
 mod solve_cmd;
 mod source;
 mod stability_cmd;
@@ -91,6 +94,39 @@ enum Command {
     /// Compare a GCHBM solution with a time integration: per-dof errors on peak and
     /// RMS displacement and velocity, frequencies, line amplitudes, CPU-time ratio.
     Compare(compare_cmd::CompareArgs),
+    /// The paper's §5 study of a case, end to end: the model, the CEA sweep, the
+    /// GCHBM μ sweep, three cases by GCHBM and time integration with their
+    /// comparison, the harmonic-number study, and report.html. `--resume`
+    /// continues an interrupted study.
+    Run(run_cmd::RunArgs),
+    /// The benchmarks of docs/performance.md in one run: GCHBM solve and sweep of
+    /// the brake, its time integration, our integrator against scipy, the
+    /// dense-LU rate; printed as ratios, written to DIR/bench.json.
+    Bench(bench_cmd::BenchArgs),
+}
+
+fn execute(c: Command) -> CmdResult {
+    match c {
+        Command::Model(c) => model_cmd::run(c),
+        Command::Stability(a) => stability_cmd::run(a),
+        Command::Integrate(a) => integrate_cmd::run(a),
+        Command::Solve(a) => solve_cmd::run(a),
+        Command::Sweep(a) => sweep_cmd::run(a),
+        Command::Compare(a) => compare_cmd::run(a),
+        Command::Run(a) => run_cmd::run(a),
+        Command::Bench(a) => bench_cmd::run(a),
+    }
+}
+
+/// Runs one `squeal` command line in this process (`args` without the program
+/// name): how `squeal run` executes its steps.
+pub fn dispatch(args: Vec<String>) -> CmdResult {
+    let cli = Cli::try_parse_from(std::iter::once("squeal".to_string()).chain(args)).map_err(|e| {
+        Failure::io(anyhow::anyhow!(
+            "internal: a study step's command line is invalid: {e}"
+        ))
+    })?;
+    execute(cli.command)
 }
 
 pub fn main() -> ExitCode {
@@ -101,15 +137,7 @@ pub fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { EXIT_BAD_INPUT } else { 0 });
         }
     };
-    let result = match cli.command {
-        Command::Model(c) => model_cmd::run(c),
-        Command::Stability(a) => stability_cmd::run(a),
-        Command::Integrate(a) => integrate_cmd::run(a),
-        Command::Solve(a) => solve_cmd::run(a),
-        Command::Sweep(a) => sweep_cmd::run(a),
-        Command::Compare(a) => compare_cmd::run(a),
-    };
-    match result {
+    match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("error: {:#}", f.error);
