@@ -418,3 +418,110 @@ fn more_malformed_files_are_rejected_with_file_and_field() {
         expect_rejected(&c.model(), &[], phrases);
     }
 }
+
+/// Case files, the study command and the solver's options: exit 2, the file
+/// or option named with the fix, and no output left behind.
+#[test]
+fn case_files_study_and_solver_options_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let case = |name: &str, text: &str| -> String {
+        let p = d.join(name);
+        fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let unknown = case("unknown.toml", "[disc]\nthicknes = 0.012\n");
+    let negative = case("negative.toml", "[disc]\nthickness = -0.012\n");
+    let text = case("text.toml", "[disc]\nthickness = \"thick\"\n");
+    let syntax = case("syntax.toml", "[disc\nthickness = 0.012\n");
+    let junk = case("junk.json", "{\"frequencies_hz\": [1.0]}");
+    let failed = case(
+        "failed.json",
+        "{\"frequencies_hz\": [90.0], \"n_tau\": 32, \"unstable_modes\": 1, \"converged\": false, \"coefficients\": null}",
+    );
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    let two = ["--example", "two-mode"];
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["model", "build", &unknown, "--out", o],
+            vec!["unknown.toml", "thicknes"],
+        ),
+        (
+            vec!["model", "build", &negative, "--out", o],
+            vec!["negative.toml", "disc.thickness"],
+        ),
+        (
+            vec!["model", "build", &text, "--out", o],
+            vec!["text.toml", "thickness"],
+        ),
+        (vec!["model", "build", &syntax, "--out", o], vec!["syntax.toml"]),
+        (
+            vec!["model", "build", "/nonexistent/case.toml", "--out", o],
+            vec!["/nonexistent/case.toml"],
+        ),
+        (
+            vec!["model", "build", "--set", "pad.arc_deg=abc", "--out", o],
+            vec!["pad.arc_deg"],
+        ),
+        (
+            [&["solve"], &two[..], &["--nh", "0", "--out", o]].concat(),
+            vec!["--nh 0", "at least 1"],
+        ),
+        (
+            [&["solve"], &two[..], &["--modes", "5", "--mu", "0.3", "--out", o]].concat(),
+            vec!["--modes 5", "unstable mode"],
+        ),
+        (
+            [&["solve"], &two[..], &["--modes", "many", "--out", o]].concat(),
+            vec!["--modes many"],
+        ),
+        (
+            [
+                &["solve"],
+                &two[..],
+                &["--warm", &junk, "--mu", "0.3", "--out", o],
+            ]
+            .concat(),
+            vec!["junk.json", "solution file"],
+        ),
+        (
+            [
+                &["solve"],
+                &two[..],
+                &["--warm", &failed, "--mu", "0.3", "--out", o],
+            ]
+            .concat(),
+            vec!["failed.json", "converged"],
+        ),
+        (
+            [&["run"], &two[..], &["--cases", "0.1,0.2", "--out", o]].concat(),
+            vec!["--cases", "three"],
+        ),
+        (
+            [&["run"], &two[..], &["--nh", "0", "--out", o]].concat(),
+            vec!["--nh"],
+        ),
+        (
+            [&["run"], &two[..], &["--condense", "all", "--out", o]].concat(),
+            vec!["--condense all"],
+        ),
+        (
+            [&["run"], &two[..], &["--steps-per-period", "0", "--out", o]].concat(),
+            vec!["--steps-per-period"],
+        ),
+    ];
+    for (args, phrases) in &cases {
+        let (code, err) = squeal(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        for p in phrases {
+            assert!(err.contains(p), "{args:?}: message lacks `{p}`:\n{err}");
+        }
+        let left = if out.exists() {
+            fs::read_dir(&out).unwrap().count()
+        } else {
+            0
+        };
+        assert_eq!(left, 0, "{args:?} left files in {o}");
+    }
+}
