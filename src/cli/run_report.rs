@@ -104,7 +104,9 @@ fn agreement(gchbm: &Path, time: &Path, compare: &Path, contact_dofs: &[usize], 
         .collect::<Vec<_>>();
     // A mode in the response: a line of at least IN_RESPONSE of the strongest.
     // (NaN, a line not found: counted as a mode.)
-    let missing_mode = unmatched_time_hz.iter().any(|u| u.1 >= IN_RESPONSE || u.1.is_nan());
+    let missing_mode = unmatched_time_hz
+        .iter()
+        .any(|u| u.1 >= IN_RESPONSE || u.1.is_nan());
     let peak_error = c["dofs"]
         .as_array()
         .map(|d| {

@@ -203,6 +203,20 @@ impl SteadyState {
         self.solution.converged && self.resolution.as_ref().is_none_or(|r| r.resolved)
     }
 
+    /// The first fundamental whose largest first-harmonic amplitude is below
+    /// [`super::continuation::VANISHED`] of the strongest (p ≥ 2): the solution is
+    /// then the (p − 1)-frequency one with a J₂ constraint met at zero
+    /// amplitude (on the brake at μ = 0.29 the torus started along the
+    /// cycle's growing Floquet mode ended with that mode at 1e-10 m).
+    pub fn vanished_fundamental(&self) -> Option<usize> {
+        let a = self.coefficients.fundamental_amplitudes();
+        let top = a.iter().copied().fold(0.0, f64::max);
+        if a.len() < 2 {
+            return None;
+        }
+        a.iter().position(|&x| x < super::continuation::VANISHED * top)
+    }
+
     /// Fundamentals [Hz].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.solution
