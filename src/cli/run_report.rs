@@ -185,6 +185,23 @@ struct StudySummary<'a> {
     wall_time_s: f64,
 }
 
+/// The GCHBM iteration history of a solve.json.
+fn history_of(v: &Value) -> Vec<HistoryPoint> {
+    v["history"]
+        .as_array()
+        .map(|h| {
+            h.iter()
+                .map(|x| HistoryPoint {
+                    j1: x["j1"].as_f64().unwrap_or(f64::NAN),
+                    j2: x["j2"].as_f64().unwrap_or(f64::NAN),
+                    real_parts: f64s(&x["real_parts"]),
+                    frequencies_hz: f64s(&x["frequencies_hz"]),
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 fn rel(path: &Path, out: &Path) -> String {
     path.strip_prefix(out).unwrap_or(path).display().to_string()
 }
@@ -528,19 +545,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
             }
         }
         if let Some(v) = &g {
-            let hist: Vec<HistoryPoint> = v["history"]
-                .as_array()
-                .map(|h| {
-                    h.iter()
-                        .map(|x| HistoryPoint {
-                            j1: x["j1"].as_f64().unwrap_or(f64::NAN),
-                            j2: x["j2"].as_f64().unwrap_or(f64::NAN),
-                            real_parts: f64s(&x["real_parts"]),
-                            frequencies_hz: f64s(&x["frequencies_hz"]),
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
+            let hist = history_of(v);
             if !hist.is_empty() {
                 let stem = figs.join(format!("convergence_case{}", k + 1));
                 plot::save(&convergence_figure(&format!("Case {}", k + 1), &hist), &stem)
@@ -635,19 +640,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
     for &nh in c.nh_list.iter().filter(|&&n| n != c.nh) {
         let d = out.join("nh").join(format!("nh{nh}"));
         if let Some(v) = read_json(&d.join("gchbm/solve.json")) {
-            let hist: Vec<HistoryPoint> = v["history"]
-                .as_array()
-                .map(|h| {
-                    h.iter()
-                        .map(|x| HistoryPoint {
-                            j1: x["j1"].as_f64().unwrap_or(f64::NAN),
-                            j2: x["j2"].as_f64().unwrap_or(f64::NAN),
-                            real_parts: f64s(&x["real_parts"]),
-                            frequencies_hz: f64s(&x["frequencies_hz"]),
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
+            let hist = history_of(&v);
             if !hist.is_empty() {
                 let stem = figs.join(format!("convergence_nh{nh}"));
                 plot::save(&convergence_figure(&format!("Nh = {nh}"), &hist), &stem).map_err(Failure::io)?;
