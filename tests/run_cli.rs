@@ -52,7 +52,7 @@ fn results(out: &Path) -> serde_json::Value {
 
 #[test]
 fn the_study_writes_its_report_and_resumes_after_a_kill() {
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
     let dir = tempfile::tempdir().unwrap();
     let full = dir.path().join("full");
     let (code, text) = run(&args(&full));
@@ -130,18 +130,11 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
 
     // Killed once the first case's GCHBM step has finished, then resumed.
     let killed = dir.path().join("killed");
-    let mut child = common::squeal_cmd()
-        .args(args(&killed))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while !killed.join("steps/case1_gchbm.json").exists() && t0.elapsed() < Duration::from_secs(300) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    common::kill_when_exists(
+        &args(&killed),
+        &killed.join("steps/case1_gchbm.json"),
+        Duration::from_secs(300),
+    );
     assert!(!killed.join("report.html").exists(), "killed before the report");
     let (code, text) = run(&[args(&killed), vec!["--resume".into()]].concat());
     assert_eq!(code, 0, "{text}");

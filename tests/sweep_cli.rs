@@ -113,7 +113,7 @@ fn sweep_rejects_a_bad_grid_and_writes_nothing() {
 /// identical.
 #[test]
 fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
     let dir = tempfile::tempdir().unwrap();
     let run_args = |out: &std::path::Path| -> Vec<String> {
         [
@@ -154,18 +154,11 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
         assert!(pf[i] == pa[i], "point {i} differs between two uninterrupted runs");
     }
     // Start, wait for three finished points, kill.
-    let mut child = common::squeal_cmd()
-        .args(run_args(&killed))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while !killed.join("points/002.json").exists() && t0.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    common::kill_when_exists(
+        &run_args(&killed),
+        &killed.join("points/002.json"),
+        Duration::from_secs(120),
+    );
     // Every point file present is whole (atomic writes). A SIGKILL can leave
     // the writer's hidden temporary (`.NNN.json.tmp-PID`) beside them: no
     // process survives to remove it, and `--resume` never reads it.

@@ -21,7 +21,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::output::write_json;
-use super::run_cmd::{read_json, s};
+use super::run_cmd::{p, read_json, s};
 use super::{dispatch, CmdResult, Failure};
 
 #[derive(Args)]
@@ -80,10 +80,6 @@ fn step(name: &str, args: Vec<String>) -> Result<f64, Failure> {
         error: f.error.context(format!("benchmark {name}")),
     })?;
     Ok(t0.elapsed().as_secs_f64())
-}
-
-fn p(path: &Path) -> String {
-    path.display().to_string()
 }
 
 pub fn run(a: BenchArgs) -> CmdResult {

@@ -64,6 +64,18 @@ fn read<T: for<'de> Deserialize<'de>>(path: &Path, what: &str) -> Result<T, Fail
     })
 }
 
+/// The coefficients of a GCHBM result file fit its fundamentals, which are
+/// positive (for `compare` and for `solve --warm`).
+pub fn check_solution(path: &Path, c: &Coefficients, frequencies_hz: &[f64]) -> Result<(), Failure> {
+    let bad = |m: String| Failure::bad_input(anyhow::anyhow!("{}: {m}", path.display()));
+    c.validate(frequencies_hz.len())
+        .map_err(|e| bad(format!("[coefficients] {e}")))?;
+    if frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(bad("[frequencies_hz] must be positive".into()));
+    }
+    Ok(())
+}
+
 pub fn run(a: CompareArgs) -> CmdResult {
     let hb: HbResult = read(&a.gchbm, "solve")?;
     let time: TimeResult = read(&a.time, "integrate")?;
@@ -74,15 +86,7 @@ pub fn run(a: CompareArgs) -> CmdResult {
             a.gchbm.display()
         )));
     }
-    hb.coefficients
-        .validate(hb.frequencies_hz.len())
-        .map_err(|e| bad(format!("{}: [coefficients] {e}", a.gchbm.display())))?;
-    if hb.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
-        return Err(bad(format!(
-            "{}: [frequencies_hz] must be positive",
-            a.gchbm.display()
-        )));
-    }
+    check_solution(&a.gchbm, &hb.coefficients, &hb.frequencies_hz)?;
     let n = time.response.rms.len();
     if hb.coefficients.dofs() != n {
         return Err(bad(format!(

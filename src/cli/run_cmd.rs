@@ -89,6 +89,7 @@ pub(super) struct StepRecord {
     pub(super) resumed: bool,
 }
 
+#[derive(Clone)]
 struct Steps {
     out: PathBuf,
     resume: bool,
@@ -160,7 +161,7 @@ pub(super) fn s(x: impl ToString) -> String {
     x.to_string()
 }
 
-fn p(path: &Path) -> String {
+pub(super) fn p(path: &Path) -> String {
     path.display().to_string()
 }
 
@@ -444,11 +445,7 @@ pub fn run(a: RunArgs) -> CmdResult {
     let workers: Vec<_> = (0..TIME_THREADS)
         .map(|_| {
             let (rx, tx) = (Arc::clone(&job_rx), done_tx.clone());
-            let st_time = Steps {
-                out: a.out.clone(),
-                resume: a.resume,
-                quiet: a.quiet,
-            };
+            let st_time = st.clone();
             std::thread::spawn(move || loop {
                 let job = rx.lock().map(|r| r.recv());
                 let Ok(Ok((name, args))) = job else { break };

@@ -62,9 +62,9 @@ struct Agreement {
 /// the brake at μ = 0.25, 4 % of the main line) are reported, not failed.
 const IN_RESPONSE: f64 = 0.1;
 
-fn agreement(gchbm: &Path, time: &Path, compare: &Path, contact_dofs: &[usize], nh: usize) -> Agreement {
+/// `t`: the time integration's integrate.json (Null when missing).
+fn agreement(gchbm: &Path, t: &Value, compare: &Path, contact_dofs: &[usize], nh: usize) -> Agreement {
     let g = read_json(gchbm).unwrap_or(Value::Null);
-    let t = read_json(time).unwrap_or(Value::Null);
     let c = read_json(compare).unwrap_or(Value::Null);
     let gchbm_hz = f64s(&g["frequencies_hz"]);
     let time_hz = f64s(&t["frequencies_hz"]);
@@ -215,12 +215,16 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
             .map_err(|e| Failure::io(anyhow::anyhow!("cannot create {}: {e}", d.display())))?;
     }
     let case_dir = |k: usize| out.join(format!("case{}", k + 1));
+    // Each integrate.json (several MB) read once: case 1's also serves the Nh study.
+    let times: Vec<Value> = (0..3)
+        .map(|k| read_json(&time_dir(out, c.choice.mu[k]).join("integrate.json")).unwrap_or(Value::Null))
+        .collect();
     let agree: Vec<Agreement> = (0..3)
         .map(|k| {
             let d = case_dir(k);
             agreement(
                 &d.join("gchbm/solve.json"),
-                &time_dir(out, c.choice.mu[k]).join("integrate.json"),
+                &times[k],
                 &d.join("compare/compare.json"),
                 c.contact_dofs,
                 c.nh,
@@ -235,15 +239,13 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 agree[0].clone()
             } else {
                 let d = out.join("nh").join(format!("nh{nh}"));
-                let mut ag = agreement(
+                agreement(
                     &d.join("gchbm/solve.json"),
-                    &time_dir(out, c.choice.mu[0]).join("integrate.json"),
+                    &times[0],
                     &d.join("compare/compare.json"),
                     c.contact_dofs,
                     nh,
-                );
-                ag.nh = nh;
-                ag
+                )
             }
         })
         .collect();

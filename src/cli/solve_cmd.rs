@@ -186,10 +186,8 @@ fn read_warm(path: &std::path::Path, s: &Settings) -> Result<Previous, Failure> 
     let coefficients = w
         .coefficients
         .ok_or_else(|| bad("[coefficients] missing".into()))?;
-    coefficients
-        .validate(w.frequencies_hz.len())
-        .map_err(|e| bad(format!("[coefficients] {e}")))?;
-    if w.frequencies_hz.is_empty() || w.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+    super::compare_cmd::check_solution(path, &coefficients, &w.frequencies_hz)?;
+    if w.frequencies_hz.is_empty() {
         return Err(bad("[frequencies_hz] must be positive".into()));
     }
     Ok(Previous {

@@ -55,9 +55,7 @@ pub fn rejection(ss: &SteadyState, prev: &Previous) -> Option<String> {
             f.max_real
         ));
     }
-    let amps = ss.coefficients.fundamental_amplitudes();
-    let top = amps.iter().copied().fold(0.0, f64::max);
-    if amps.len() > 1 && amps.iter().any(|&a| a < VANISHED * top) {
+    if ss.vanished_fundamental().is_some() {
         return Some("a fundamental vanished from the response".into());
     }
     None

@@ -31,3 +31,20 @@ pub fn run(cmd: &mut Command) -> String {
     assert!(out.status.success(), "{cmd:?} failed:\n{text}");
     text
 }
+
+/// Starts `squeal ARGS` and kills it (SIGKILL) as soon as `marker` exists,
+/// or after `timeout`: how the resume tests interrupt a long command.
+pub fn kill_when_exists(args: &[String], marker: &std::path::Path, timeout: std::time::Duration) {
+    let mut child = squeal_cmd()
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !marker.exists() && t0.elapsed() < timeout {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
