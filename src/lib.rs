@@ -16,7 +16,8 @@
 //!   stationary state;
 //! - [`report`]: figures, tables and the study page;
 //! - [`study`]: the choice of the study cases and the paper's reference numbers;
-//! - [`atomic_file`]: result files written atomically.
+//! - [`atomic_file`]: result files written atomically;
+//! - [`profile`]: wall time per stage of a solve (AFT, condensation, eigen, Floquet, linear solves).
 
 // Index loops mirror the equations in the numerical kernels; iterator chains
 // over several arrays at once would hide them.
@@ -31,6 +32,7 @@ pub mod fe;
 pub mod harmonic_balance;
 pub mod model;
 pub mod nonlinear;
+pub mod profile;
 pub mod report;
 pub mod signal;
 pub mod stability;

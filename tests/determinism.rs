@@ -5,13 +5,23 @@
 mod common;
 use common::squeal;
 
-/// The file with every `"wall_time_s": …` value blanked (the only field
-/// that measures the machine rather than the model).
+/// Keys whose values measure the machine rather than the model: the wall
+/// time and the wall time per stage.
+const TIMINGS: [&str; 6] = [
+    "\"wall_time_s\":",
+    "\"aft_s\":",
+    "\"condensation_s\":",
+    "\"eigen_s\":",
+    "\"floquet_s\":",
+    "\"linear_solve_s\":",
+];
+
+/// The file with every timing value blanked.
 fn text_without_wall_times(path: &std::path::Path) -> String {
     let t = std::fs::read_to_string(path).unwrap();
     t.lines()
-        .map(|l| match l.find("\"wall_time_s\":") {
-            Some(i) => format!("{}\"wall_time_s\": _", &l[..i]),
+        .map(|l| match TIMINGS.iter().find_map(|k| l.find(k).map(|i| (i, k))) {
+            Some((i, k)) => format!("{}{k} _", &l[..i]),
             None => l.to_string(),
         })
         .collect::<Vec<_>>()
@@ -59,4 +69,68 @@ fn repeated_runs_write_identical_json() {
         assert!(texts[0].len() > 1000, "{name}: a real result");
         assert!(texts[0] == texts[1], "{name}: two runs differ");
     }
+}
+
+/// Every number of a JSON value, in document order.
+fn numbers(v: &serde_json::Value, out: &mut Vec<f64>) {
+    match v {
+        serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+        serde_json::Value::Array(a) => a.iter().for_each(|x| numbers(x, out)),
+        serde_json::Value::Object(o) => o.values().for_each(|x| numbers(x, out)),
+        _ => {}
+    }
+}
+
+/// Issue #7: the result does not depend on the thread count. A torus (p = 2)
+/// solved on one thread and on two has the same frequencies and coefficients
+/// to solver tolerance (the parallel dense kernels may sum in another order,
+/// so bit-identity is not asked), the same iteration count and diagnosis.
+#[test]
+fn one_and_two_threads_give_the_same_solution() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut results = Vec::new();
+    for threads in ["1", "2"] {
+        let f = dir.path().join(format!("solve{threads}.json"));
+        let (code, text) = squeal(&[
+            "--threads",
+            threads,
+            "solve",
+            "--example",
+            "two-mode",
+            "--mu",
+            "0.2",
+            "--nh",
+            "3",
+            "-q",
+            "--json",
+            f.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{text}");
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        results.push(v);
+    }
+    let (a, b) = (&results[0], &results[1]);
+    assert_eq!(a["p"], 2);
+    assert_eq!(a["iterations"], b["iterations"]);
+    assert_eq!(a["diagnosis"], b["diagnosis"]);
+    for (x, y) in a["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["frequencies_hz"].as_array().unwrap())
+    {
+        let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-10 * x, "frequency {x} vs {y}");
+    }
+    let (mut ca, mut cb) = (Vec::new(), Vec::new());
+    numbers(&a["coefficients"], &mut ca);
+    numbers(&b["coefficients"], &mut cb);
+    assert_eq!(ca.len(), cb.len());
+    let scale = ca.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = ca.iter().zip(&cb).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        worst <= 1e-8 * scale,
+        "coefficients differ by {:e} of their largest",
+        worst / scale
+    );
 }

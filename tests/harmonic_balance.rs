@@ -632,3 +632,112 @@ fn warm_start_from_phase_shifted_coefficients_is_a_solution() {
         assert!((a0 - a1).abs() < 1e-9 * a1);
     }
 }
+
+/// Largest entry difference of two matrices relative to the largest entry.
+fn mat_rel_diff(a: &faer::Mat<f64>, b: &faer::Mat<f64>) -> f64 {
+    let (mut d, mut m) = (0.0f64, 0.0f64);
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            d = d.max((a[(i, j)] - b[(i, j)]).abs());
+            m = m.max(a[(i, j)].abs());
+        }
+    }
+    d / m.max(f64::MIN_POSITIVE)
+}
+
+fn vec_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let d = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    d / a
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()))
+        .max(f64::MIN_POSITIVE)
+}
+
+/// The receptance in modal form and by factorizations are two paths to the
+/// same gap problem: residual, Jacobians (with growth rates) and the recovered
+/// dofs agree to rounding, and so does a GCHBM solve (issue #7: identical
+/// results whichever path produced them).
+#[test]
+fn modal_and_factorized_receptances_give_the_same_problem() {
+    use squeal::harmonic_balance::amplitude_control::{amplitude_controlled, AmplitudeOptions};
+    use squeal::harmonic_balance::gchbm::{solve, GchbmOptions, Start};
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let mut modal = GapProblem::new(&sys, 2, 3, 16, &st.u).unwrap();
+    assert!(modal.modal(), "the two-mode model should take the modal path");
+    let mut direct = GapProblem::new(&sys, 2, 3, 16, &st.u)
+        .unwrap()
+        .with_direct_receptance();
+    assert!(!direct.modal());
+    let (z, omega) = perturbed_start(&sys, &st.u, &modal, 1e-3, 9, 1e-2);
+    let sigma = [3.0, -2.0];
+    let a = modal.evaluate_growing(&z, &omega, &sigma, true);
+    let b = direct.evaluate_growing(&z, &omega, &sigma, true);
+    assert!(
+        vec_rel_diff(&a.r, &b.r) < 1e-10,
+        "residual {:e}",
+        vec_rel_diff(&a.r, &b.r)
+    );
+    for (name, x, y) in [
+        ("dR/dz", a.drdz.as_ref(), b.drdz.as_ref()),
+        ("dR/dω", a.drdw.as_ref(), b.drdw.as_ref()),
+        ("dR/dσ", a.drds.as_ref(), b.drds.as_ref()),
+    ] {
+        let e = mat_rel_diff(x.unwrap(), y.unwrap());
+        assert!(e < 1e-9, "{name}: {e:e}");
+    }
+    let (fa, fb) = (modal.recover(&z, &omega), direct.recover(&z, &omega));
+    assert!(
+        vec_rel_diff(&fa, &fb) < 1e-10,
+        "recovery {:e}",
+        vec_rel_diff(&fa, &fb)
+    );
+    // The amplitude control and one GCHBM solve on each path from the same
+    // eq. (38) start, on the Hoffmann pad with an opening contact.
+    let mut hp = examples::HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let model = hp.model();
+    let st = solve_static(&model, 0.21, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, 0.21).unwrap();
+    let mut modal = GapProblem::new(&sys, 1, 10, 64, &st.u).unwrap();
+    assert!(modal.modal());
+    let mut direct = GapProblem::new(&sys, 1, 10, 64, &st.u)
+        .unwrap()
+        .with_direct_receptance();
+    let modes = unstable_modes(&sys, &st.u).unwrap();
+    let start: Start =
+        squeal::harmonic_balance::initialization::initial_guess(&modal, &st.u, &modes[..1], &[3e-3]);
+    let opts = AmplitudeOptions::default();
+    let (aa, ab) = (
+        amplitude_controlled(&mut modal, &start, &opts),
+        amplitude_controlled(&mut direct, &start, &opts),
+    );
+    assert!(
+        aa.converged && ab.converged,
+        "{} / {}",
+        aa.diagnosis,
+        ab.diagnosis
+    );
+    assert_eq!(aa.history.len(), ab.history.len());
+    let (sa, sb) = (
+        solve(&mut modal, &aa.start, &GchbmOptions::default()),
+        solve(&mut direct, &ab.start, &GchbmOptions::default()),
+    );
+    assert!(
+        sa.converged && sb.converged,
+        "{} / {}",
+        sa.diagnosis,
+        sb.diagnosis
+    );
+    assert_eq!(sa.iterations, sb.iterations);
+    for (wa, wb) in sa.omega.iter().zip(&sb.omega) {
+        assert!((wa - wb).abs() < 1e-9 * wa, "{wa} vs {wb}");
+    }
+    assert!(
+        vec_rel_diff(&sa.z, &sb.z) < 1e-7,
+        "z {:e}",
+        vec_rel_diff(&sa.z, &sb.z)
+    );
+}

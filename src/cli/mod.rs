@@ -69,8 +69,26 @@ pub type CmdResult = Result<(), Failure>;
                   Exit codes: 0 success, 1 I/O or internal failure, 2 bad input, 3 not converged."
 )]
 struct Cli {
+    /// Threads for the dense linear algebra (faer) and the parallel sweeps
+    /// (rayon); default: one per core. Results agree to solver tolerance
+    /// whatever the count.
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
     #[command(subcommand)]
     command: Command,
+}
+
+/// Sets the thread count of faer and of rayon's global pool.
+fn set_threads(n: usize) -> CmdResult {
+    faer::set_global_parallelism(if n == 1 {
+        faer::Par::Seq
+    } else {
+        faer::Par::rayon(n)
+    });
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| Failure::io(anyhow::anyhow!("cannot start {n} threads: {e}")))
 }
 
 #[derive(Subcommand)]
@@ -137,7 +155,8 @@ pub fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { EXIT_BAD_INPUT } else { 0 });
         }
     };
-    match execute(cli.command) {
+    let threads = cli.threads.map_or(Ok(()), |n| set_threads(n as usize));
+    match threads.and_then(|()| execute(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("error: {:#}", f.error);

@@ -260,6 +260,8 @@ struct Output<'a> {
     /// Unstable cycles passed on the way to this one.
     passed_cycles: &'a [PassedCycle],
     wall_time_s: f64,
+    /// The wall time by stage (AFT, condensation, J₂ eigen-analyses, Hill, linear solves).
+    stage_times: squeal::profile::StageTimes,
     coefficients: &'a Coefficients,
 }
 
@@ -338,6 +340,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         stability: ss.stability.as_ref(),
         passed_cycles: &ss.passed,
         wall_time_s: ss.wall_time_s,
+        stage_times: ss.stage_times,
         coefficients: &ss.coefficients,
     };
     if !a.quiet && !ss.selection.is_empty() {

@@ -136,7 +136,7 @@ fn inner_solve(
             a[(nz + j, idx[j].1)] = 1.0;
             a[(nz + p + j, idx[j].0)] = 1.0;
         }
-        let lu = a.partial_piv_lu();
+        let lu = crate::profile::timed(crate::profile::Stage::LinearSolve, || a.partial_piv_lu());
         if rel < opt.tol {
             // dx/dA: J dx = e (amplitude rows), so column j of dσ/dA.
             let mut e = Mat::<f64>::zeros(dim, p);

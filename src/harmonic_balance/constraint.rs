@@ -17,6 +17,7 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
 use super::problem::{Evaluation, HarmonicBalance, ScalarIo};
+use crate::stability::eigenpair::{self, Eigenpair, EigenpairOptions};
 use crate::stability::{mac, FirstOrder};
 
 /// The equivalent linearization of the contact forces in J₂.
@@ -126,6 +127,54 @@ pub enum ConstraintError {
     Unsupported(String),
 }
 
+/// The eigenpair of the equivalent system s²M + sD + K that continues
+/// `reference` near `target`, with its left vector y (yᵀ(2sM + D)ψ = 1) when
+/// `left` (fundamental `j`, for the error): refined from the reference by [`eigenpair::refine`] (a few complex
+/// LUs of size n), or, when that fails, picked from the whole first-order
+/// spectrum (near `target`, similar shape).
+fn tracked_mode(
+    m: &Mat<f64>,
+    d: &Mat<f64>,
+    k: &Mat<f64>,
+    reference: &[c64],
+    target: c64,
+    left: bool,
+    j: usize,
+) -> Result<Eigenpair, ConstraintError> {
+    if let Ok(ep) = eigenpair::refine(m, d, k, reference, target, &EigenpairOptions::default()) {
+        return Ok(ep);
+    }
+    let sp = FirstOrder::new(m, d, k)
+        .and_then(|fo| fo.spectrum(k, left))
+        .map_err(|e| ConstraintError::Cea(e.to_string()))?;
+    let wj = target.im;
+    let best = sp
+        .modes
+        .iter()
+        .min_by(|a, b| {
+            let ca_ = (a.s - target).norm() / wj + (1.0 - mac(&a.shape, reference));
+            let cb_ = (b.s - target).norm() / wj + (1.0 - mac(&b.shape, reference));
+            ca_.total_cmp(&cb_)
+        })
+        .ok_or(ConstraintError::NoMode(j))?;
+    let n = m.nrows();
+    let y = if left {
+        // y = M⁻ᵀ w_v for the first-order left vector w = [w_u; w_v].
+        let wv = faer::Col::<c64>::from_fn(n, |i| best.left[n + i]);
+        let mt = Mat::<c64>::from_fn(n, n, |i, kk| c64::new(m[(kk, i)], 0.0));
+        let y = mt.partial_piv_lu().solve(&wv);
+        (0..n).map(|i| y[i]).collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Eigenpair {
+        s: best.s,
+        shape: best.shape.clone(),
+        left: y,
+        iterations: 0,
+    })
+}
+
 /// Re φⱼ and its gradient for fundamental `j`. `eval` must come from
 /// `prob.evaluate(z, omega, jacobian)`; the gradient is computed when the
 /// evaluation carries the Jacobian. `reference` is the shape of the mode to
@@ -221,31 +270,16 @@ pub fn constraint(
             }
         }
     }
-    let fo = FirstOrder::new(&sys.m, &deq, &keq).map_err(|e| ConstraintError::Cea(e.to_string()))?;
-    let sp = fo
-        .spectrum(&keq, with_grad)
-        .map_err(|e| ConstraintError::Cea(e.to_string()))?;
-    // The mode continuing `reference`: near iωⱼ, similar shape.
     let target = c64::new(0.0, wj);
-    let best = sp
-        .modes
-        .iter()
-        .min_by(|a, b| {
-            let ca_ = (a.s - target).norm() / wj + (1.0 - mac(&a.shape, reference));
-            let cb_ = (b.s - target).norm() / wj + (1.0 - mac(&b.shape, reference));
-            ca_.total_cmp(&cb_)
-        })
-        .ok_or(ConstraintError::NoMode(j))?;
+    let best = crate::profile::timed(crate::profile::Stage::Eigen, || {
+        tracked_mode(&sys.m, &deq, &keq, reference, target, with_grad, j)
+    })?;
     let phi = best.s;
     let (mut grad_z, mut grad_w) = (Vec::new(), Vec::new());
     if with_grad {
         grad_z = vec![0.0; prob.len()];
         grad_w = vec![0.0; p];
-        // y = M⁻ᵀ w_v.
-        let nf = sys.dofs();
-        let wv = faer::Col::<c64>::from_fn(nf, |i| best.left[nf + i]);
-        let mt = Mat::<c64>::from_fn(nf, nf, |i, k| c64::new(sys.m[(k, i)], 0.0));
-        let y = mt.partial_piv_lu().solve(&wv);
+        let y = &best.left;
         for (e, ((io, &(k, exact)), &dh)) in eval.element_io.iter().zip(&kappa).zip(&deltas).enumerate() {
             if !exact {
                 continue; // mean-tangent elements: κ held fixed (see module docs)

@@ -27,8 +27,11 @@
 //! The receptance form δ̂ − d + H r̂ = 0 would avoid inverting H but weighs the
 //! resonant harmonic's rows by 1/damping: on the Hoffmann model its
 //! least-squares solve stalled at J₁ ≈ 0.09 where this form converges in as
-//! many iterations as the dof condensation. The cost per evaluation is one
-//! complex LU of Zˢ (n × n) and one inverse of H (n_c × n_c) per harmonic.
+//! many iterations as the dof condensation. H is evaluated as a sum over the
+//! 2n poles of the linear structure ([`super::modal_receptance`], one
+//! eigen-analysis per problem), so an evaluation costs 2n·n_c² per harmonic
+//! plus one inverse of H (n_c × n_c); where the modal form fails its check
+//! against direct factorizations, one complex LU of Zˢ (n × n) per harmonic.
 //! It supports displacement-dependent scalar-gap laws (the contacts); laws that
 //! depend on velocity or have no scalar gap keep the dof condensation of
 //! [`super::condense`].
@@ -38,6 +41,7 @@ use faer::{c64, Mat};
 
 use super::aft::Aft;
 use super::harmonic_set::harmonic_set;
+use super::modal_receptance::ModalReceptance;
 use super::problem::{row_frequencies, row_growth, Evaluation, HarmonicBalance, ScalarIo};
 use crate::nonlinear::ForceElement;
 use crate::time_integration::SecondOrderSystem;
@@ -101,15 +105,18 @@ pub struct GapProblem<'a> {
     bmat: Mat<f64>,
     at: Mat<f64>,
     stat: Static,
+    /// The receptance as a sum over the structure's poles, when its check
+    /// passed ([`super::modal_receptance`]); else one complex LU per harmonic.
+    modal: Option<ModalReceptance>,
 }
 
 /// Per harmonic row h ≥ 1 at the current ω: the receptance, its derivative and
-/// Zˢ⁻¹B for recovery.
+/// (when asked) Zˢ⁻¹B for recovery.
 struct Dynamic {
     /// H⁻¹ and d(H⁻¹)/dλ.
     hinv: Mat<c64>,
     dhinv: Option<Mat<c64>>,
-    x: Mat<c64>,
+    x: Option<Mat<c64>>,
 }
 
 impl<'a> GapProblem<'a> {
@@ -193,6 +200,17 @@ impl<'a> GapProblem<'a> {
         let n_coef = 2 * harmonics.len() - 1;
         let mut aft = Aft::new(&harmonics, n_tau);
         let basis = aft.basis();
+        // The modal receptance, checked against direct factorizations at
+        // λ = i·w for w = 0.3, 1 and 3 times the spectrum's scale ω_ref.
+        let w_ref = crate::stability::FirstOrder::new(&sys.m, &sys.d, &ks)
+            .map(|f| f.omega_ref())
+            .unwrap_or(1.0);
+        let checks: Vec<c64> = [0.3, 1.0, 3.0].iter().map(|f| c64::new(0.0, f * w_ref)).collect();
+        let modal = if super::modal_receptance::pays(n, nc_el) {
+            ModalReceptance::new(&sys.m, &sys.d, &ks, &at, &bmat, &checks)
+        } else {
+            None
+        };
         Ok(GapProblem {
             sys,
             p,
@@ -210,6 +228,7 @@ impl<'a> GapProblem<'a> {
                 x,
                 y,
             },
+            modal,
         })
     }
 
@@ -229,7 +248,48 @@ impl<'a> GapProblem<'a> {
 
     /// Gap stiffnesses H⁻¹ of the harmonic rows h ≥ 1 (index h − 1) at ω and
     /// growth rates σ, with d(H⁻¹)/dλ when asked.
-    fn dynamic(&self, omega: &[f64], sigma: &[f64], derivative: bool) -> Vec<Dynamic> {
+    /// Whether the receptance is evaluated in modal form.
+    pub fn modal(&self) -> bool {
+        self.modal.is_some()
+    }
+
+    /// The same problem with the receptance from factorizations (the other
+    /// path, for checking that both give the same answer).
+    pub fn with_direct_receptance(mut self) -> Self {
+        self.modal = None;
+        self
+    }
+
+    fn dynamic(&self, omega: &[f64], sigma: &[f64], derivative: bool, recovery: bool) -> Vec<Dynamic> {
+        crate::profile::timed(crate::profile::Stage::Condensation, || match &self.modal {
+            Some(mr) => self.dynamic_modal(mr, omega, sigma, derivative, recovery),
+            None => self.dynamic_direct(omega, sigma, derivative),
+        })
+    }
+
+    fn dynamic_modal(
+        &self,
+        mr: &ModalReceptance,
+        omega: &[f64],
+        sigma: &[f64],
+        derivative: bool,
+        recovery: bool,
+    ) -> Vec<Dynamic> {
+        let w = row_frequencies(&self.harmonics, omega);
+        let g = row_growth(&self.harmonics, sigma);
+        (1..w.len())
+            .map(|h| {
+                let lambda = c64::new(g[h], w[h]);
+                let hinv = mr.h(lambda).partial_piv_lu().inverse();
+                // d(H⁻¹)/dλ = −H⁻¹ (dH/dλ) H⁻¹.
+                let dhinv = derivative.then(|| -(&hinv * mr.dh(lambda) * &hinv));
+                let x = recovery.then(|| mr.x(lambda));
+                Dynamic { hinv, dhinv, x }
+            })
+            .collect()
+    }
+
+    fn dynamic_direct(&self, omega: &[f64], sigma: &[f64], derivative: bool) -> Vec<Dynamic> {
         let w = row_frequencies(&self.harmonics, omega);
         let g = row_growth(&self.harmonics, sigma);
         let n = self.sys.dofs();
@@ -249,7 +309,11 @@ impl<'a> GapProblem<'a> {
                     let y = lu.solve(dz * &x);
                     &hinv * (&atc * y) * &hinv
                 });
-                Dynamic { hinv, dhinv, x }
+                Dynamic {
+                    hinv,
+                    dhinv,
+                    x: Some(x),
+                }
             })
             .collect()
     }
@@ -257,6 +321,10 @@ impl<'a> GapProblem<'a> {
     /// The AFT of element i at the gap coefficients z: samples of δ, f and
     /// df/dδ, and the coefficients f̂ and r̂ = f̂ − kδ̂.
     fn element_aft(&mut self, i: usize, z: &[f64]) -> ElementAft {
+        crate::profile::timed(crate::profile::Stage::Aft, || self.element_aft_untimed(i, z))
+    }
+
+    fn element_aft_untimed(&mut self, i: usize, z: &[f64]) -> ElementAft {
         let (ng, nc) = (self.gaps(), self.n_coef);
         let ns = self.aft.n_samples();
         let delta: Vec<f64> = (0..nc).map(|c| z[c * ng + i]).collect();
@@ -323,7 +391,7 @@ impl HarmonicBalance for GapProblem<'_> {
         let (ng, nc, p) = (self.gaps(), self.n_coef, self.p);
         let big = nc * ng;
         let rows = self.harmonics.len();
-        let dynamic = self.dynamic(omega, sigma, jacobian);
+        let dynamic = self.dynamic(omega, sigma, jacobian, false);
         // Per element: δ coefficients, r̂ = f̂ − kδ̂ and (with the Jacobian) G − kI.
         let mut rhat = Vec::with_capacity(ng);
         let mut grad: Vec<Vec<f64>> = Vec::new();
@@ -342,7 +410,7 @@ impl HarmonicBalance for GapProblem<'_> {
             let mut curvature = Vec::new();
             if jacobian {
                 g = vec![0.0; nc * nc];
-                self.aft.galerkin(&ss, &mut g);
+                crate::profile::timed(crate::profile::Stage::Aft, || self.aft.galerkin(&ss, &mut g));
                 let dmax = ds.iter().fold(0.0f64, |m, x| m.max(x.abs()));
                 let hstep = 1e-6 * dmax.max(1e-12);
                 let e = self.sys.fnl.elements()[i].as_ref();
@@ -480,9 +548,9 @@ impl HarmonicBalance for GapProblem<'_> {
             }
             full[d] = v;
         }
-        let dynamic = self.dynamic(omega, &vec![0.0; self.p], false);
+        let dynamic = self.dynamic(omega, &vec![0.0; self.p], false, true);
         for h in 1..self.harmonics.len() {
-            let x = &dynamic[h - 1].x;
+            let x = dynamic[h - 1].x.as_ref().expect("recovery");
             for d in 0..n {
                 let mut v = c64::new(0.0, 0.0);
                 for e in 0..ng {

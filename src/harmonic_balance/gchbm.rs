@@ -231,7 +231,7 @@ pub fn solve(prob: &mut dyn HarmonicBalance, start: &Start, opt: &GchbmOptions) 
         }
         let j = pt.jac.as_ref().expect("jacobian");
         let jt = j.transpose();
-        let jtj = jt * j;
+        let jtj = crate::profile::timed(crate::profile::Stage::LinearSolve, || jt * j);
         let g = jt * Col::<f64>::from_fn(pt.f.len(), |i| pt.f[i]);
         for k in 0..nz + p {
             dscale[k] = dscale[k].max(jtj[(k, k)].sqrt()).max(1e-300);
@@ -243,7 +243,9 @@ pub fn solve(prob: &mut dyn HarmonicBalance, start: &Start, opt: &GchbmOptions) 
             for k in 0..nz + p {
                 a[(k, k)] += lambda * dscale[k] * dscale[k];
             }
-            let step = a.partial_piv_lu().solve(-&g);
+            let step = crate::profile::timed(crate::profile::Stage::LinearSolve, || {
+                a.partial_piv_lu().solve(-&g)
+            });
             if step.iter().any(|v| !v.is_finite()) {
                 lambda *= 10.0;
                 continue;
@@ -327,7 +329,9 @@ pub fn polish(
                 / norm(&x0);
             return Some((x[..nz].to_vec(), x[nz..].to_vec(), d));
         }
-        let step = a.partial_piv_lu().solve(&rhs);
+        let step = crate::profile::timed(crate::profile::Stage::LinearSolve, || {
+            a.partial_piv_lu().solve(&rhs)
+        });
         if step.iter().any(|v| !v.is_finite()) {
             return None;
         }

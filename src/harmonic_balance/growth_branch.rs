@@ -118,7 +118,12 @@ fn tangent(j: &Mat<f64>, prev: &[f64]) -> Option<Vec<f64>> {
     let (m, n) = (j.nrows(), j.ncols());
     let a = Mat::from_fn(n, n, |r, c| if r < m { j[(r, c)] } else { prev[c] });
     let rhs = Col::from_fn(n, |r| if r == m { 1.0 } else { 0.0 });
-    let t: Vec<f64> = a.partial_piv_lu().solve(&rhs).iter().copied().collect();
+    let t: Vec<f64> = crate::profile::timed(crate::profile::Stage::LinearSolve, || {
+        a.partial_piv_lu().solve(&rhs)
+    })
+    .iter()
+    .copied()
+    .collect();
     t.iter().all(|v| v.is_finite()).then(|| unit(t))
 }
 
@@ -143,7 +148,9 @@ fn correct(
         let m = f.len();
         let a = Mat::from_fn(n, n, |r, col| if r < m { j[(r, col)] } else { g[col] });
         let rhs = Col::from_fn(n, |r| if r < m { -f[r] } else { -gx });
-        let dx = a.partial_piv_lu().solve(&rhs);
+        let dx = crate::profile::timed(crate::profile::Stage::LinearSolve, || {
+            a.partial_piv_lu().solve(&rhs)
+        });
         if dx.iter().any(|v| !v.is_finite()) {
             return None;
         }

@@ -76,21 +76,23 @@ pub fn initial_guess(
     }
 }
 
-/// Re φⱼ of mode j alone at amplitude η.
+/// Re φⱼ of mode j alone at amplitude η, and the equivalent system's shape,
+/// for the mode that continues `reference`.
 fn real_part_at(
     prob: &mut dyn HarmonicBalance,
     u_static: &[f64],
     modes: &[StartMode],
     j: usize,
     eta: f64,
-) -> Option<f64> {
+    reference: &[c64],
+) -> Option<(f64, Vec<c64>)> {
     let mut etas = vec![0.0; modes.len()];
     etas[j] = eta;
     let st = initial_guess(&*prob, u_static, modes, &etas);
     let ev = prob.evaluate(&st.z, &st.omega, false);
-    describing_constraint(&*prob, &ev, &st.z, &st.omega, j, &modes[j].shape)
+    describing_constraint(&*prob, &ev, &st.z, &st.omega, j, reference)
         .ok()
-        .map(|c| c.phi.re)
+        .map(|c| (c.phi.re, c.shape))
 }
 
 /// The describing-function amplitude estimate η for mode j: scanned on a
@@ -106,16 +108,25 @@ pub fn estimate_eta(
     let grid: Vec<f64> = (0..=40)
         .map(|i| length * 10f64.powf(-4.0 + 5.0 * i as f64 / 40.0))
         .collect();
-    let mut prev: Option<(f64, f64)> = None;
+    // The mode is followed along η: each point's reference is the shape at
+    // the point before (the CEA shape at the first), so the tracked mode is
+    // the one continuing the CEA mode even where the equivalent system's
+    // shape has moved far from it.
+    let mut prev: Option<(f64, f64, Vec<c64>)> = None;
     for &eta in &grid {
-        let re = real_part_at(prob, u_static, modes, j, eta)?;
-        if let Some((e0, r0)) = prev {
+        let reference = prev.as_ref().map_or(&modes[j].shape, |p| &p.2);
+        let (re, shape) = real_part_at(prob, u_static, modes, j, eta, reference)?;
+        if let Some((e0, r0, lo_shape)) = prev {
             if r0 > 0.0 && re <= 0.0 {
                 let (mut lo, mut hi) = (e0, eta);
+                let mut reference = lo_shape;
                 for _ in 0..40 {
                     let mid = (lo * hi).sqrt();
-                    match real_part_at(prob, u_static, modes, j, mid) {
-                        Some(r) if r > 0.0 => lo = mid,
+                    match real_part_at(prob, u_static, modes, j, mid, &reference) {
+                        Some((r, sh)) if r > 0.0 => {
+                            lo = mid;
+                            reference = sh;
+                        }
                         Some(_) => hi = mid,
                         None => break,
                     }
@@ -123,7 +134,7 @@ pub fn estimate_eta(
                 return Some((lo * hi).sqrt());
             }
         }
-        prev = Some((eta, re));
+        prev = Some((eta, re, shape));
     }
     None
 }

@@ -2,7 +2,9 @@
 //! the harmonic set of eq. (14) ([`harmonic_set`]), the hyper-time AFT of
 //! eq. (23) ([`aft`]), the residual of eq. (17) with the dynamic stiffness of
 //! eq. (19) and its analytic Jacobian ([`residual`]), the real-part constraint
-//! J₂ of eqs. (26)–(30) ([`constraint`]), the start of eq. (38)
+//! J₂ of eqs. (26)–(30) ([`constraint`]), the condensation onto the contact
+//! gaps ([`gap_condensation`], with the receptance in modal form,
+//! [`modal_receptance`]), the start of eq. (38)
 //! ([`initialization`]), the Levenberg–Marquardt solve ([`gchbm`]), the
 //! coefficient result format ([`coefficients`]), and the whole chain from a
 //! model to one steady state ([`steady_state`]) and from one μ to the next
@@ -19,6 +21,7 @@ pub mod gchbm;
 pub mod growth_branch;
 pub mod harmonic_set;
 pub mod initialization;
+pub mod modal_receptance;
 pub mod problem;
 pub mod residual;
 pub mod steady_state;

@@ -185,6 +185,8 @@ pub struct SteadyState {
     /// Unstable cycles found and passed on the way to this one.
     pub passed: Vec<PassedCycle>,
     pub wall_time_s: f64,
+    /// Where the wall time went, by stage (this thread's).
+    pub stage_times: crate::profile::StageTimes,
 }
 
 /// A converged but unstable cycle that was passed.
@@ -577,6 +579,7 @@ pub fn solve_steady_state(
     progress: &mut dyn FnMut(&str),
 ) -> Result<SteadyState, SetupError> {
     let clock = Instant::now();
+    let stages0 = crate::profile::snapshot();
     let pr = prepare(model, mu, s)?;
     let p_max = pr.modes.len();
     let n_tau = s.n_tau.unwrap_or_else(|| default_n_tau(s.nh));
@@ -770,6 +773,7 @@ pub fn solve_steady_state(
     ss.amplitude = ac;
     ss.passed = passed;
     ss.wall_time_s = clock.elapsed().as_secs_f64();
+    ss.stage_times = crate::profile::snapshot().since(&stages0);
     Ok(ss)
 }
 
@@ -885,6 +889,7 @@ impl<'a> Finish<'a> {
             stability,
             passed: Vec::new(),
             wall_time_s: 0.0,
+            stage_times: Default::default(),
         })
     }
 }
@@ -983,6 +988,7 @@ pub fn solve_warm(
     progress: &mut dyn FnMut(&str),
 ) -> Result<SteadyState, SetupError> {
     let clock = Instant::now();
+    let stages0 = crate::profile::snapshot();
     let sel = Settings {
         modes: ModeChoice::Select(warm.frequencies_hz.clone()),
         ..s.clone()
@@ -1020,5 +1026,6 @@ pub fn solve_warm(
     ss.mu = mu;
     ss.modes = modes;
     ss.wall_time_s = clock.elapsed().as_secs_f64();
+    ss.stage_times = crate::profile::snapshot().since(&stages0);
     Ok(ss)
 }

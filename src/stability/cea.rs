@@ -94,6 +94,11 @@ impl FirstOrder {
         })
     }
 
+    /// The balancing frequency ω_ref of [`Self::matrix`].
+    pub fn omega_ref(&self) -> f64 {
+        self.omega_ref
+    }
+
     /// The balanced first-order matrix for the tangent stiffness `kt`:
     /// [[0, ω_ref I], [−M⁻¹K_t/ω_ref, −M⁻¹D]] (similar to [[0, I], [−M⁻¹K_t, −M⁻¹D]]).
     pub fn matrix(&self, kt: &Mat<f64>) -> Mat<f64> {

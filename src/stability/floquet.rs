@@ -10,7 +10,8 @@
 //!
 //!   [M (s + ikω)² + D (s + ikω) + K] q_k + Σ_l [K̂_{k−l} + Ĉ_{k−l}(s + ilω)] q_l = 0,
 //!
-//! linearized to a (2(2H+1)n)² complex standard eigenproblem. Each exponent
+//! linearized to a (2(2H+1)n)² standard eigenproblem, solved in the real basis
+//! (1, cos kωt, sin kωt) where its matrix is real. Each exponent
 //! appears 2H+1 times, shifted by multiples of iω; of each family the one
 //! whose eigenvector is most centred (harmonic centroid k̄ = Σ k‖q_k‖²/Σ‖q_k‖²
 //! nearest 0) is kept, 2n in all. One exponent is ≈ 0: the phase shift along
@@ -211,6 +212,18 @@ fn hill_in_basis(
     h: usize,
     basis: Option<&Mat<f64>>,
 ) -> Result<Floquet, FloquetError> {
+    crate::profile::timed(crate::profile::Stage::Floquet, || {
+        hill_in_basis_untimed(sys, c, omega, h, basis)
+    })
+}
+
+fn hill_in_basis_untimed(
+    sys: &SecondOrderSystem,
+    c: &Coefficients,
+    omega: f64,
+    h: usize,
+    basis: Option<&Mat<f64>>,
+) -> Result<Floquet, FloquetError> {
     let p = c.k.first().map_or(1, Vec::len);
     if p != 1 {
         return Err(FloquetError::NotPeriodic(p));
@@ -282,15 +295,18 @@ fn hill_in_basis(
             }
         }
     }
+    // The same pencil in the real basis (1, cos kωt, sin kωt), where it is
+    // real: a real eigenproblem costs about a quarter of the complex one.
+    let (m0, m1) = (to_real_basis(&m0, h, m), to_real_basis(&m1, h, m));
     // First-order form [[0, I], [−M2⁻¹M0, −M2⁻¹M1]].
-    let mut a = Mat::<c64>::zeros(2 * big, 2 * big);
+    let mut a = Mat::<f64>::zeros(2 * big, 2 * big);
     for i in 0..big {
-        a[(i, big + i)] = c64::new(1.0, 0.0);
+        a[(i, big + i)] = 1.0;
     }
     for bk in 0..nb {
         for r in 0..m {
             for col in 0..big {
-                let (mut x0, mut x1) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
+                let (mut x0, mut x1) = (0.0, 0.0);
                 for qq in 0..m {
                     let w = minv[(r, qq)];
                     if w != 0.0 {
@@ -303,16 +319,30 @@ fn hill_in_basis(
             }
         }
     }
-    let eig = a.eigen().map_err(|_| FloquetError::Eigen)?;
-    let (s, u) = (eig.S(), eig.U());
+    let eig = faer::linalg::solvers::Eigen::new_from_real(a.as_ref()).map_err(|_| FloquetError::Eigen)?;
+    let (s, u) = (eig.S().column_vector(), eig.U());
     let mut scored: Vec<(f64, c64)> = (0..2 * big)
         .map(|e| {
+            // Harmonic k's energy in the exponential basis: with real-basis
+            // blocks a_k (cos) and b_k (sin), q_{±k} = (a_k ∓ i b_k)/2.
             let (mut w, mut wk) = (0.0, 0.0);
-            for bk in 0..nb {
-                let k = bk as f64 - h as f64;
-                let e2: f64 = (0..m).map(|d| u[(bk * m + d, e)].norm_sqr()).sum();
-                w += e2;
-                wk += k * e2;
+            for k in 0..=h {
+                let (ep, em) = if k == 0 {
+                    ((0..m).map(|d| u[(d, e)].norm_sqr()).sum::<f64>(), 0.0)
+                } else {
+                    let (ba, bb) = ((2 * k - 1) * m, 2 * k * m);
+                    let i = c64::new(0.0, 1.0);
+                    let mut ep = 0.0;
+                    let mut em = 0.0;
+                    for d in 0..m {
+                        let (av, bv) = (u[(ba + d, e)], u[(bb + d, e)]);
+                        ep += ((av - i * bv) * 0.5).norm_sqr();
+                        em += ((av + i * bv) * 0.5).norm_sqr();
+                    }
+                    (ep, em)
+                };
+                w += ep + em;
+                wk += k as f64 * (ep - em);
             }
             ((wk / w.max(f64::MIN_POSITIVE)).abs(), s[e])
         })
@@ -320,6 +350,51 @@ fn hill_in_basis(
     scored.sort_by(|x, y| x.0.total_cmp(&y.0));
     let chosen: Vec<c64> = scored.iter().take(2 * m).map(|x| x.1).collect();
     Ok(verdict(chosen, omega))
+}
+
+/// W⁻¹ X W for a Hill matrix X in the exponential basis (blocks k = −h…h of
+/// size m): the same operator on the real basis (1, cos kτ, sin kτ), blocks
+/// ordered a₀, a₁, b₁, …, a_h, b_h. With q_{±k} = (a_k ∓ i b_k)/2 (the
+/// columns, W) and a_k = q_k + q_{−k}, b_k = i(q_k − q_{−k}) (the rows, W⁻¹).
+/// X maps real functions to real ones, so the result is real; what is left of
+/// its imaginary part is rounding.
+fn to_real_basis(x: &Mat<c64>, h: usize, m: usize) -> Mat<f64> {
+    let nb = 2 * h + 1;
+    let big = nb * m;
+    let i = c64::new(0.0, 1.0);
+    // Exponential block of harmonic k (−h ≤ k ≤ h).
+    let eb = |k: i64| ((k + h as i64) as usize) * m;
+    // Columns: Y = X W.
+    let mut y = Mat::<c64>::zeros(big, big);
+    for r in 0..big {
+        for d in 0..m {
+            y[(r, d)] = x[(r, eb(0) + d)];
+        }
+        for k in 1..=h as i64 {
+            let (rb, sb) = ((2 * k as usize - 1) * m, 2 * k as usize * m);
+            for d in 0..m {
+                let (p, q) = (x[(r, eb(k) + d)], x[(r, eb(-k) + d)]);
+                y[(r, rb + d)] = (p + q) * 0.5;
+                y[(r, sb + d)] = (q - p) * (i * 0.5);
+            }
+        }
+    }
+    // Rows: W⁻¹ Y.
+    let mut out = Mat::<f64>::zeros(big, big);
+    for c in 0..big {
+        for d in 0..m {
+            out[(d, c)] = y[(eb(0) + d, c)].re;
+        }
+        for k in 1..=h as i64 {
+            let (rb, sb) = ((2 * k as usize - 1) * m, 2 * k as usize * m);
+            for d in 0..m {
+                let (p, q) = (y[(eb(k) + d, c)], y[(eb(-k) + d, c)]);
+                out[(rb + d, c)] = (p + q).re;
+                out[(sb + d, c)] = (i * (p - q)).re;
+            }
+        }
+    }
+    out
 }
 
 /// The variational equations of `sys` along its own trajectory.

@@ -2,10 +2,11 @@
 //! eqs. (6)–(8) ([`cea`]), mode tracking along μ ([`tracking`], with the
 //! assignment solver in [`assignment`]), the μ sweep with Hopf points
 //! ([`sweep`]), and the Floquet stability of periodic steady states
-//! ([`floquet`]).
+//! ([`floquet`]), and one eigenpair refined from a guess ([`eigenpair`], for J₂).
 
 pub mod assignment;
 pub mod cea;
+pub mod eigenpair;
 pub mod floquet;
 pub mod sweep;
 pub mod tracking;
