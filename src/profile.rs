@@ -109,6 +109,15 @@ impl StageTimes {
     }
 }
 
+/// The process's peak resident memory [MiB] (VmHWM of /proc/self/status;
+/// `None` where that file does not exist).
+pub fn peak_memory_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
 /// This thread's counters.
 pub fn snapshot() -> StageTimes {
     COUNTERS.with(|c| {
@@ -159,6 +168,17 @@ mod tests {
         );
         reset();
         assert_eq!(snapshot(), StageTimes::default());
+    }
+
+    #[test]
+    fn peak_memory_grows_with_a_large_allocation() {
+        let Some(before) = peak_memory_mib() else {
+            return; // not Linux
+        };
+        let v = vec![1u8; 64 << 20];
+        std::hint::black_box(&v);
+        let after = peak_memory_mib().unwrap();
+        assert!(after >= before && after >= 64.0, "{before} → {after} MiB");
     }
 
     #[test]

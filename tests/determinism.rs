@@ -7,8 +7,9 @@ use common::squeal;
 
 /// Keys whose values measure the machine rather than the model: the wall
 /// time and the wall time per stage.
-const TIMINGS: [&str; 6] = [
+const TIMINGS: [&str; 7] = [
     "\"wall_time_s\":",
+    "\"peak_memory_mib\":",
     "\"aft_s\":",
     "\"condensation_s\":",
     "\"eigen_s\":",

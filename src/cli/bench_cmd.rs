@@ -41,6 +41,179 @@ pub struct BenchArgs {
     /// Skip B3 (the brake time integration takes minutes).
     #[arg(long)]
     no_time_integration: bool,
+    /// Contact counts of B5's generated pad chains (empty: skip B5).
+    #[arg(long, value_delimiter = ',', default_value = "9,36,144")]
+    b5_contacts: Vec<usize>,
+    /// B5 leaves out problems with more unknowns than this (the dense
+    /// least-squares step grows as the cube).
+    #[arg(long, default_value_t = 4000)]
+    b5_max_unknowns: usize,
+    /// Wall-time limit of one B5 solve [s].
+    #[arg(long, default_value_t = 300.0)]
+    b5_timeout: f64,
+}
+
+/// B5's (p, Nh) pairs, each solved at every contact count.
+const B5_CASES: [(usize, usize); 5] = [(1, 3), (1, 5), (1, 7), (2, 3), (3, 3)];
+
+/// One B5 solve.
+#[derive(Serialize, Clone)]
+struct ScalePoint {
+    contacts: usize,
+    p: usize,
+    nh: usize,
+    unknowns: usize,
+    /// "solved", "not converged", "timeout", "left out (… unknowns)" or the failure.
+    outcome: String,
+    wall_time_s: Option<f64>,
+    peak_memory_mib: Option<f64>,
+    iterations: Option<u64>,
+    stage_times: Value,
+}
+
+/// Least-squares slope of ln y against ln x (the cost-growth exponent), with
+/// at least two distinct x.
+fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    let n = pts.len() as f64;
+    if pts.len() < 2 {
+        return None;
+    }
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// B5: `squeal solve` on generated pad chains, each in its own process so
+/// that its peak memory is its own, with a wall-time limit.
+fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
+    let dir = a.out.join("b5");
+    let mut points = Vec::new();
+    for &nc in &a.b5_contacts {
+        for &(p, nh) in &B5_CASES {
+            let harmonics = squeal::harmonic_balance::harmonic_set::harmonic_set(p, nh).len() - 1;
+            let unknowns = nc * (2 * harmonics + 1) + p;
+            let mut pt = ScalePoint {
+                contacts: nc,
+                p,
+                nh,
+                unknowns,
+                outcome: String::new(),
+                wall_time_s: None,
+                peak_memory_mib: None,
+                iterations: None,
+                stage_times: Value::Null,
+            };
+            if unknowns > a.b5_max_unknowns {
+                pt.outcome = format!("left out ({unknowns} unknowns > --b5-max-unknowns)");
+                points.push(pt);
+                continue;
+            }
+            let Some(model) = squeal::test_problems::pad_chain(nc, p, 7 + nc as u64) else {
+                pt.outcome = "no generated model with exactly p unstable modes".into();
+                points.push(pt);
+                continue;
+            };
+            let written = squeal::model::format::write_model(&model, &dir, &format!("chain{nc}_p{p}"))
+                .map_err(|e| {
+                    Failure::io(anyhow::anyhow!(
+                        "cannot write the B5 model into {}: {e}",
+                        dir.display()
+                    ))
+                })?;
+            let json = dir.join(format!("chain{nc}_p{p}_nh{nh}.json"));
+            let _ = std::fs::remove_file(&json);
+            println!("B5: {nc} contacts, p = {p}, Nh = {nh}: {unknowns} unknowns");
+            let mut child = std::process::Command::new(exe)
+                .args([
+                    "solve",
+                    &p_(&written.toml),
+                    "--modes",
+                    &p.to_string(),
+                    "--nh",
+                    &nh.to_string(),
+                ])
+                .args(["--condense", "gaps", "--json", &p_(&json), "-q"])
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .map_err(|e| Failure::io(anyhow::anyhow!("cannot start {}: {e}", exe.display())))?;
+            let t0 = Instant::now();
+            let status = loop {
+                if let Some(st) = child.try_wait().map_err(Failure::io)? {
+                    break Some(st);
+                }
+                if t0.elapsed().as_secs_f64() > a.b5_timeout {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    break None;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            };
+            let v = read_json(&json).unwrap_or(Value::Null);
+            pt.outcome = match status {
+                None => format!("timeout ({} s)", a.b5_timeout),
+                Some(st) if st.success() => "solved".into(),
+                Some(st) if st.code() == Some(super::EXIT_NOT_CONVERGED as i32) => "not converged".into(),
+                Some(st) => format!("failed ({st})"),
+            };
+            pt.wall_time_s = v["wall_time_s"].as_f64();
+            pt.peak_memory_mib = v["peak_memory_mib"].as_f64();
+            pt.iterations = v["iterations"].as_u64();
+            pt.stage_times = v["stage_times"].clone();
+            points.push(pt);
+        }
+    }
+    // Cost-growth exponents: per (p, Nh) in the contact count, per contact
+    // count in Nh (p = 1), and over all solved points in the unknowns.
+    let solved: Vec<&ScalePoint> = points.iter().filter(|p| p.outcome == "solved").collect();
+    let mut in_contacts = Vec::new();
+    for &(p, nh) in &B5_CASES {
+        let pts: Vec<(f64, f64)> = solved
+            .iter()
+            .filter(|s| s.p == p && s.nh == nh)
+            .filter_map(|s| Some((s.contacts as f64, s.wall_time_s?)))
+            .collect();
+        let mem: Vec<(f64, f64)> = solved
+            .iter()
+            .filter(|s| s.p == p && s.nh == nh)
+            .filter_map(|s| Some((s.contacts as f64, s.peak_memory_mib?)))
+            .collect();
+        in_contacts.push(serde_json::json!({
+            "p": p, "nh": nh, "time_exponent": growth_exponent(&pts), "memory_exponent": growth_exponent(&mem),
+        }));
+    }
+    let mut in_nh = Vec::new();
+    for &nc in &a.b5_contacts {
+        let pts: Vec<(f64, f64)> = solved
+            .iter()
+            .filter(|s| s.contacts == nc && s.p == 1)
+            .filter_map(|s| Some((s.nh as f64, s.wall_time_s?)))
+            .collect();
+        in_nh.push(serde_json::json!({"contacts": nc, "p": 1, "time_exponent": growth_exponent(&pts)}));
+    }
+    let all: Vec<(f64, f64)> = solved
+        .iter()
+        .filter_map(|s| Some((s.unknowns as f64, s.wall_time_s?)))
+        .collect();
+    Ok(serde_json::json!({
+        "points": points,
+        "exponent_in_contacts": in_contacts,
+        "exponent_in_nh": in_nh,
+        "exponent_in_unknowns": growth_exponent(&all),
+    }))
+}
+
+fn p_(path: &Path) -> String {
+    p(path)
 }
 
 #[derive(Serialize, Default)]
@@ -51,6 +224,7 @@ struct Bench {
     b3_time_integration: Value,
     b3_over_b1: Option<f64>,
     b4_scipy: Value,
+    b5_scaling: Value,
     dense_lu: Value,
     notes: Vec<String>,
 }
@@ -129,7 +303,7 @@ pub fn run(a: BenchArgs) -> CmdResult {
         "converged": v["converged"], "wall_time_s": wall, "process_wall_s": process,
         "gchbm_iterations": iters, "amplitude_control_steps": amp_steps,
         "wall_per_iteration_s": wall / (iters + amp_steps as u64).max(1) as f64,
-        "selection": v["selection"],
+        "selection": v["selection"], "stage_times": v["stage_times"],
     });
 
     // B2.
@@ -241,6 +415,10 @@ pub fn run(a: BenchArgs) -> CmdResult {
         Err(e) => b.notes.push(format!("B4 skipped: cannot run python3: {e}")),
     }
 
+    if !a.b5_contacts.is_empty() {
+        b.b5_scaling = scaling(&a, &exe)?;
+    }
+
     // The compute limit.
     let n_lu = 1000;
     let (t_lu, rate) = lu_rate(n_lu, 5);
@@ -265,6 +443,17 @@ pub fn run(a: BenchArgs) -> CmdResult {
         b.b2_sweep["per_point_s"].as_f64().unwrap_or(f64::NAN),
         b.b2_sweep["per_warm_point_s"].as_f64().unwrap_or(f64::NAN)
     );
+    let st = &b.b1_gchbm["stage_times"];
+    let sec = |k: &str| st[k].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "| B1 split | Hill (Floquet) {:.2} s, condensation {:.2} s, J₂ eigenpairs {:.2} s, AFT {:.2} s, linear solves {:.2} s, rest {:.2} s | |",
+        sec("floquet_s"),
+        sec("condensation_s"),
+        sec("eigen_s"),
+        sec("aft_s"),
+        sec("linear_solve_s"),
+        wall - ["floquet_s", "condensation_s", "eigen_s", "aft_s", "linear_solve_s"].iter().map(|k| sec(k)).sum::<f64>()
+    );
     if let Some(r) = b.b3_over_b1 {
         println!(
             "| B3 time integration to stationarity | {:.1} s | B3 / B1 = {r:.1} |",
@@ -273,6 +462,30 @@ pub fn run(a: BenchArgs) -> CmdResult {
     }
     if let Some(r) = b.b4_scipy["ratio_scipy_over_squeal"]["integration"].as_f64() {
         println!("| B4 squeal rk vs scipy DOP853, two-mode model | | scipy / squeal = {r:.1} |");
+    }
+    if let Some(pts) = b.b5_scaling["points"].as_array() {
+        for q in pts {
+            println!(
+                "| B5 {} contacts, p = {}, Nh = {}, {} unknowns | {} {} {} | |",
+                q["contacts"],
+                q["p"],
+                q["nh"],
+                q["unknowns"],
+                q["outcome"].as_str().unwrap_or(""),
+                q["wall_time_s"]
+                    .as_f64()
+                    .map_or(String::new(), |t| format!("{t:.2} s")),
+                q["peak_memory_mib"]
+                    .as_f64()
+                    .map_or(String::new(), |m| format!("{m:.0} MiB")),
+            );
+        }
+        println!(
+            "| B5 cost growth | time ∝ unknowns^{} | |",
+            b.b5_scaling["exponent_in_unknowns"]
+                .as_f64()
+                .map_or("?".into(), |e| format!("{e:.2}"))
+        );
     }
     println!(
         "| dense LU n = {n_lu} | {:.1} GFLOP/s | B1: {:.3} s per iteration = {:.0} × one {unknowns}² factorization ({:.2e} s) |",

@@ -262,6 +262,8 @@ struct Output<'a> {
     wall_time_s: f64,
     /// The wall time by stage (AFT, condensation, J₂ eigen-analyses, Hill, linear solves).
     stage_times: squeal::profile::StageTimes,
+    /// The process's peak resident memory when the result was written [MiB].
+    peak_memory_mib: Option<f64>,
     coefficients: &'a Coefficients,
 }
 
@@ -341,6 +343,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         passed_cycles: &ss.passed,
         wall_time_s: ss.wall_time_s,
         stage_times: ss.stage_times,
+        peak_memory_mib: squeal::profile::peak_memory_mib(),
         coefficients: &ss.coefficients,
     };
     if !a.quiet && !ss.selection.is_empty() {

@@ -355,17 +355,38 @@ struct ElementAft {
     rhat: Vec<f64>,
 }
 
+/// Elements with at most this many dofs evaluate their law on the stack
+/// (it runs once per sample, element and evaluation: the AFT's inner loop).
+const STACK_DOFS: usize = 6;
+
 /// The scalar law f(δ) and df/dδ of an element through its local interface.
 fn law(e: &dyn ForceElement, el: &GapElement, delta: f64) -> (f64, f64) {
     let m = el.dofs.len();
-    let u: Vec<f64> = el.dir.iter().map(|d| (delta + el.gap) * d).collect();
-    let v = vec![0.0; m];
-    let (mut f, mut dfdu, mut dfdv) = (vec![0.0; m], vec![0.0; m * m], vec![0.0; m * m]);
-    e.tangent(&u, &v, &mut f, &mut dfdu, &mut dfdv);
-    (
-        f[el.lstar] / el.b[el.lstar],
-        dfdu[el.lstar * m + el.lin] / (el.b[el.lstar] * el.a[el.lin]),
-    )
+    let eval = |u: &mut [f64], v: &[f64], f: &mut [f64], dfdu: &mut [f64], dfdv: &mut [f64]| {
+        for (ui, d) in u.iter_mut().zip(&el.dir) {
+            *ui = (delta + el.gap) * d;
+        }
+        e.tangent(u, v, f, dfdu, dfdv);
+        (
+            f[el.lstar] / el.b[el.lstar],
+            dfdu[el.lstar * m + el.lin] / (el.b[el.lstar] * el.a[el.lin]),
+        )
+    };
+    if m <= STACK_DOFS {
+        let (mut u, v, mut f) = ([0.0; STACK_DOFS], [0.0; STACK_DOFS], [0.0; STACK_DOFS]);
+        let (mut du, mut dv) = ([0.0; STACK_DOFS * STACK_DOFS], [0.0; STACK_DOFS * STACK_DOFS]);
+        eval(
+            &mut u[..m],
+            &v[..m],
+            &mut f[..m],
+            &mut du[..m * m],
+            &mut dv[..m * m],
+        )
+    } else {
+        let (mut u, v, mut f) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let (mut du, mut dv) = (vec![0.0; m * m], vec![0.0; m * m]);
+        eval(&mut u, &v, &mut f, &mut du, &mut dv)
+    }
 }
 
 /// Complex amplitude c = a − i·b of row h ≥ 1 of a scalar's coefficients.

@@ -246,6 +246,24 @@ fn hill_in_basis_untimed(
     let nj = 4 * h + 1;
     let mut kh = vec![Mat::<c64>::zeros(q, q); nj];
     let mut ch = vec![Mat::<c64>::zeros(q, q); nj];
+    // The tangents are non-zero only between dofs of one element: accumulate
+    // those pairs (positions in `dofs`), not all q² (q = every dof of a
+    // model whose dofs all carry contacts).
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for e in sys.fnl.elements() {
+        let pos: Vec<usize> = e
+            .dofs()
+            .iter()
+            .filter_map(|d| dofs.iter().position(|x| x == d))
+            .collect();
+        for &a in &pos {
+            for &b in &pos {
+                pairs.push((a, b));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
     let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
     let mut ws = sys.fnl.workspace();
     for (s_i, (u, v)) in samples.iter().enumerate() {
@@ -253,11 +271,10 @@ fn hill_in_basis_untimed(
         let tau = 2.0 * std::f64::consts::PI * s_i as f64 / n_tau as f64;
         for (ji, j) in (-(2 * h as i64)..=2 * h as i64).enumerate() {
             let e = c64::new((j as f64 * tau).cos(), -(j as f64 * tau).sin()) / n_tau as f64;
-            for (a, &da) in dofs.iter().enumerate() {
-                for (b, &db) in dofs.iter().enumerate() {
-                    kh[ji][(a, b)] += e * kt[(da, db)];
-                    ch[ji][(a, b)] += e * ct[(da, db)];
-                }
+            for &(a, b) in &pairs {
+                let (da, db) = (dofs[a], dofs[b]);
+                kh[ji][(a, b)] += e * kt[(da, db)];
+                ch[ji][(a, b)] += e * ct[(da, db)];
             }
         }
     }
