@@ -187,3 +187,81 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
         assert!(pk[i] == pf[i], "point {i} differs after the kill and --resume");
     }
 }
+
+/// `--shard I/N` (issue #7): two shards written into one folder and merged by
+/// `--resume` give the points of the unsharded sweep: the same status and p
+/// everywhere, and the same frequencies to the AFT resolution tolerance where
+/// a shard starts afresh instead of from the previous point (as the warm and
+/// fresh solves in the test above).
+#[test]
+fn two_shards_merged_by_resume_give_the_unsharded_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, sharded) = (dir.path().join("whole"), dir.path().join("sharded"));
+    let args = |out: &std::path::Path, extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "sweep",
+            "--example",
+            "two-mode",
+            "--mu",
+            "0.14:0.2:0.02",
+            "--nh",
+            "5",
+            "-q",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.push(out.to_str().unwrap().to_string());
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let run = |v: Vec<String>| {
+        let a: Vec<&str> = v.iter().map(String::as_str).collect();
+        let (code, text) = squeal(&a);
+        assert_eq!(code, 0, "{text}");
+    };
+    run(args(&whole, &[]));
+    run(args(&sharded, &["--shard", "2/2"]));
+    let second = read(&sharded.join("sweep.json"));
+    assert_eq!(second["shard"], "2/2");
+    let idx: Vec<u64> = second["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["index"].as_u64().unwrap())
+        .collect();
+    assert_eq!(idx, [2, 3]);
+    assert_eq!(
+        second["points"][0]["warm"], false,
+        "a shard's first point starts afresh"
+    );
+    run(args(&sharded, &["--shard", "1/2"]));
+    run(args(&sharded, &["--resume"]));
+    let (a, b) = (read(&whole.join("sweep.json")), read(&sharded.join("sweep.json")));
+    assert!(b["shard"].is_null());
+    let (pa, pb) = (a["points"].as_array().unwrap(), b["points"].as_array().unwrap());
+    assert_eq!(pa.len(), 4);
+    assert_eq!(pb.len(), 4);
+    for (x, y) in pa.iter().zip(pb) {
+        assert_eq!(x["status"], y["status"]);
+        assert_eq!(x["p"], y["p"]);
+        for (fx, fy) in x["frequencies_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(y["frequencies_hz"].as_array().unwrap())
+        {
+            let (fx, fy) = (fx.as_f64().unwrap(), fy.as_f64().unwrap());
+            assert!((fx - fy).abs() < 1e-4 * fx, "μ = {}: {fx} vs {fy}", x["mu"]);
+        }
+    }
+    // A bad shard is refused before anything is written.
+    let bad = dir.path().join("bad");
+    let v = args(&bad, &["--shard", "3/2"]);
+    let a: Vec<&str> = v.iter().map(String::as_str).collect();
+    let (code, text) = squeal(&a);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--shard 3/2"), "{text}");
+    assert!(!bad.exists());
+}

@@ -41,9 +41,12 @@ pub struct BenchArgs {
     /// Skip B3 (the brake time integration takes minutes).
     #[arg(long)]
     no_time_integration: bool,
-    /// Contact counts of B5's generated pad chains (empty: skip B5).
+    /// Contact counts of B5's generated pad chains.
     #[arg(long, value_delimiter = ',', default_value = "9,36,144")]
     b5_contacts: Vec<usize>,
+    /// Skip B5 (the scaling runs take about 15 minutes).
+    #[arg(long)]
+    no_b5: bool,
     /// B5 leaves out problems with more unknowns than this (the dense
     /// least-squares step grows as the cube).
     #[arg(long, default_value_t = 4000)]
@@ -415,7 +418,7 @@ pub fn run(a: BenchArgs) -> CmdResult {
         Err(e) => b.notes.push(format!("B4 skipped: cannot run python3: {e}")),
     }
 
-    if !a.b5_contacts.is_empty() {
+    if !a.no_b5 && !a.b5_contacts.is_empty() {
         b.b5_scaling = scaling(&a, &exe)?;
     }
 

@@ -285,8 +285,8 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let ss = ss.map_err(setup_failure)?;
     let sol = &ss.solution;
     let vanished = ss.vanished_fundamental();
-    let valid = ss.is_valid() && vanished.is_none();
-    let diagnosis = if let Some(j) = vanished.filter(|_| ss.is_valid()) {
+    let valid = ss.is_valid();
+    let diagnosis = if let Some(j) = vanished.filter(|_| ss.is_converged_and_resolved()) {
         format!(
             "mode vanished: fundamental {} ({:.4} Hz) has no amplitude in the response; this is the {}-frequency solution (try --modes {})",
             j + 1,
@@ -294,7 +294,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
             ss.p - 1,
             ss.p - 1
         )
-    } else if sol.converged && !ss.is_valid() {
+    } else if sol.converged && !ss.is_converged_and_resolved() {
         "converged, but not resolved by the AFT grid (raise --n-tau)".to_string()
     } else if let Some(f) = ss.stability.as_ref().filter(|f| !f.stable) {
         format!(

@@ -31,8 +31,15 @@ pub struct SweepArgs {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Reuse the points already in DIR/points (same model, grid and settings).
+    /// After sharded runs, `--resume` without `--shard` on the folder holding
+    /// every shard's points merges them into one sweep (nothing is solved again).
     #[arg(long)]
     resume: bool,
+    /// Solve only the I-th of N contiguous parts of the grid (1 ≤ I ≤ N), for
+    /// a batch scheduler: each shard's first point is solved afresh; point
+    /// files keep their index in the whole grid, so shards may share DIR.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
     #[arg(long, short)]
     quiet: bool,
 }
@@ -80,11 +87,29 @@ struct Summary<'a> {
     command: &'static str,
     model: String,
     key: &'a str,
+    /// "I/N" for a shard (its points only), none for the whole grid.
+    shard: Option<&'a str>,
+    grid_points: usize,
     points: &'a [Point],
     solved: usize,
     failed: usize,
     warm_starts: usize,
     wall_time_s: f64,
+}
+
+/// The grid indices of shard "I/N" of `len` points: the I-th of N contiguous
+/// parts whose sizes differ by at most one.
+pub fn shard_range(shard: &str, len: usize) -> Result<std::ops::Range<usize>, String> {
+    let bad = || format!("--shard {shard}: give I/N with 1 ≤ I ≤ N ≤ the grid's {len} points, e.g. 2/4");
+    let (i, n) = shard.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if i == 0 || n == 0 || i > n || n > len {
+        return Err(bad());
+    }
+    Ok((i - 1) * len / n..i * len / n)
 }
 
 fn read_point(path: &Path) -> Option<Point> {
@@ -95,6 +120,10 @@ pub fn run(a: SweepArgs) -> CmdResult {
     let model = a.source.load()?;
     let grid = parse_grid(&a.mu).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
     let settings = a.solver.settings(&[])?;
+    let range = match &a.shard {
+        Some(s) => shard_range(s, grid.len()).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?,
+        None => 0..grid.len(),
+    };
     let key = format!("{} | {:?}", a.source.describe(), settings);
     let dir = a.out.join("points");
     std::fs::create_dir_all(&dir)
@@ -109,6 +138,9 @@ pub fn run(a: SweepArgs) -> CmdResult {
     let mut points: Vec<Point> = Vec::with_capacity(grid.len());
     let mut prev: Option<Previous> = None;
     for (i, &mu) in grid.iter().enumerate() {
+        if !range.contains(&i) {
+            continue; // another shard's (so a shard's first point starts afresh)
+        }
         let path = dir.join(format!("{i:03}.json"));
         if a.resume {
             if let Some(pt) = read_point(&path).filter(|p| p.key == key && p.mu == mu) {
@@ -157,7 +189,14 @@ pub fn run(a: SweepArgs) -> CmdResult {
                     floquet_stable: ss.stability.as_ref().map(|f| f.stable),
                     floquet_max_real: ss.stability.as_ref().map(|f| f.max_real),
                     selection: ss.selection.clone(),
-                    diagnosis: ss.solution.diagnosis.clone(),
+                    diagnosis: match ss.vanished_fundamental() {
+                        Some(j) if ss.is_converged_and_resolved() => format!(
+                            "mode vanished: fundamental {} has no amplitude in the response (the {}-frequency solution)",
+                            j + 1,
+                            ss.p - 1
+                        ),
+                        _ => ss.solution.diagnosis.clone(),
+                    },
                     wall_time_s: ss.wall_time_s,
                     coefficients: Some(ss.coefficients.clone()),
                 };
@@ -221,6 +260,8 @@ pub fn run(a: SweepArgs) -> CmdResult {
         command: "sweep",
         model: a.source.describe(),
         key: &key,
+        shard: a.shard.as_deref(),
+        grid_points: grid.len(),
         points: &points,
         solved,
         failed,

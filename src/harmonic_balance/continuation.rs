@@ -40,6 +40,9 @@ impl Previous {
 
 /// Why a warm result was not kept (`None`: it is).
 pub fn rejection(ss: &SteadyState, prev: &Previous) -> Option<String> {
+    if ss.vanished_fundamental().is_some() && ss.is_converged_and_resolved() {
+        return Some("a fundamental vanished from the response".into());
+    }
     if !ss.is_valid() {
         return Some("the warm start did not converge".into());
     }
@@ -54,9 +57,6 @@ pub fn rejection(ss: &SteadyState, prev: &Previous) -> Option<String> {
             "the cycle became Floquet-unstable ({:.3e} 1/s)",
             f.max_real
         ));
-    }
-    if ss.vanished_fundamental().is_some() {
-        return Some("a fundamental vanished from the response".into());
     }
     None
 }

@@ -200,9 +200,16 @@ pub struct PassedCycle {
 }
 
 impl SteadyState {
-    /// Converged, and (if checked) resolved.
-    pub fn is_valid(&self) -> bool {
+    /// Converged and (if checked) resolved: the harmonic balance holds.
+    pub fn is_converged_and_resolved(&self) -> bool {
         self.solution.converged && self.resolution.as_ref().is_none_or(|r| r.resolved)
+    }
+
+    /// A result: converged, resolved, and with every fundamental present in
+    /// the response (a p ≥ 2 solution whose fundamental vanished is the
+    /// (p − 1)-frequency one, not a p-frequency result).
+    pub fn is_valid(&self) -> bool {
+        self.is_converged_and_resolved() && self.vanished_fundamental().is_none()
     }
 
     /// The first fundamental whose largest first-harmonic amplitude is below
