@@ -23,8 +23,11 @@ use super::run_report::{write_report, ReportInput};
 use super::stability_cmd::parse_grid;
 use super::{dispatch, CmdResult, Failure, EXIT_NOT_CONVERGED};
 
-/// Threads that run the time integrations.
-const TIME_THREADS: usize = 2;
+/// Threads that run the time integrations: one per case, so that all three
+/// run side by side once their μ are known (on two cores the GCHBM steps
+/// finish first and leave both cores to them; with two threads the third
+/// integration started only when the first had finished).
+const TIME_THREADS: usize = 3;
 
 #[derive(Args)]
 pub struct RunArgs {
@@ -436,9 +439,7 @@ pub fn run(a: RunArgs) -> CmdResult {
         )));
     }
 
-    // Two time-integration threads (the machine's two cores: while the
-    // GCHBM steps run, one of them mostly waits for jobs): jobs (step name,
-    // arguments) in, records out.
+    // The time-integration threads: jobs (step name, arguments) in, records out.
     let (job_tx, job_rx) = mpsc::channel::<(String, Vec<String>)>();
     let job_rx = Arc::new(Mutex::new(job_rx));
     let (done_tx, done_rx) = mpsc::channel::<Result<StepRecord, Failure>>();
@@ -554,7 +555,7 @@ pub fn run(a: RunArgs) -> CmdResult {
     // 5. GCHBM at each case (the time integrations run meanwhile).
     // Case 1 from scratch (the paper's "very first computation"); cases 2
     // and 3 continue from the sweep's point at their μ (its §5.3 practice).
-    say("[5/7] GCHBM at the study cases (time integrations on the second thread)");
+    say("[5/7] GCHBM at the study cases (time integrations on their own threads)");
     for (k, &mu) in choice.mu.iter().enumerate() {
         let warm = if k == 0 {
             None
