@@ -1,12 +1,16 @@
 //! `squeal bench`: the benchmarks of docs/performance.md, measured in one run
 //! on this machine and printed as ratios (issue #7):
 //!
-//! - B1: one GCHBM solve of the brake at the first study μ, from the CEA start;
+//! - B1: one GCHBM solve of the brake at the first study μ, from the CEA start,
+//!   with the solver's own per-stage split (`stage_times`);
 //! - B2: the GCHBM μ sweep of the study, total and per point;
 //! - B3: the time integration of the same model at the same μ to its stationary
 //!   state, and B3 / B1;
 //! - B4: our Dormand–Prince integrator against scipy's `solve_ivp` (DOP853) on
 //!   the same model, tolerances and interval (`tests/python/scipy_integrate.py`);
+//! - B5: scaling on generated pad chains (9–144 contacts, p = 1–3, Nh = 3–7),
+//!   each solve in its own process for its peak memory, with the fitted
+//!   cost-growth exponents;
 //! - the compute limit: the machine's dense-LU rate, measured here, and the
 //!   time one factorization of B1's Jacobian would take at that rate.
 //!

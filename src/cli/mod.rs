@@ -118,8 +118,9 @@ enum Command {
     /// continues an interrupted study.
     Run(run_cmd::RunArgs),
     /// The benchmarks of docs/performance.md in one run: GCHBM solve and sweep of
-    /// the brake, its time integration, our integrator against scipy, the
-    /// dense-LU rate; printed as ratios, written to DIR/bench.json.
+    /// the brake, its time integration, our integrator against scipy, scaling on
+    /// generated contact models, the dense-LU rate; printed as ratios, written to
+    /// DIR/bench.json.
     Bench(bench_cmd::BenchArgs),
 }
 
