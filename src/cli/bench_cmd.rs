@@ -105,12 +105,12 @@ fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
     let dir = a.out.join("b5");
     let mut points = Vec::new();
     for &nc in &a.b5_contacts {
-        for &(p, nh) in &B5_CASES {
-            let harmonics = squeal::harmonic_balance::harmonic_set::harmonic_set(p, nh).len() - 1;
-            let unknowns = nc * (2 * harmonics + 1) + p;
+        for &(modes, nh) in &B5_CASES {
+            let harmonics = squeal::harmonic_balance::harmonic_set::harmonic_set(modes, nh).len() - 1;
+            let unknowns = nc * (2 * harmonics + 1) + modes;
             let mut pt = ScalePoint {
                 contacts: nc,
-                p,
+                p: modes,
                 nh,
                 unknowns,
                 outcome: String::new(),
@@ -124,31 +124,31 @@ fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
                 points.push(pt);
                 continue;
             }
-            let Some(model) = squeal::test_problems::pad_chain(nc, p, 7 + nc as u64) else {
+            let Some(model) = squeal::test_problems::pad_chain(nc, modes, 7 + nc as u64) else {
                 pt.outcome = "no generated model with exactly p unstable modes".into();
                 points.push(pt);
                 continue;
             };
-            let written = squeal::model::format::write_model(&model, &dir, &format!("chain{nc}_p{p}"))
+            let written = squeal::model::format::write_model(&model, &dir, &format!("chain{nc}_p{modes}"))
                 .map_err(|e| {
                     Failure::io(anyhow::anyhow!(
                         "cannot write the B5 model into {}: {e}",
                         dir.display()
                     ))
                 })?;
-            let json = dir.join(format!("chain{nc}_p{p}_nh{nh}.json"));
+            let json = dir.join(format!("chain{nc}_p{modes}_nh{nh}.json"));
             let _ = std::fs::remove_file(&json);
-            println!("B5: {nc} contacts, p = {p}, Nh = {nh}: {unknowns} unknowns");
+            println!("B5: {nc} contacts, p = {modes}, Nh = {nh}: {unknowns} unknowns");
             let mut child = std::process::Command::new(exe)
                 .args([
                     "solve",
-                    &p_(&written.toml),
+                    &p(&written.toml),
                     "--modes",
-                    &p.to_string(),
+                    &modes.to_string(),
                     "--nh",
                     &nh.to_string(),
                 ])
-                .args(["--condense", "gaps", "--json", &p_(&json), "-q"])
+                .args(["--condense", "gaps", "--json", &p(&json), "-q"])
                 .stdout(std::process::Stdio::null())
                 .stderr(std::process::Stdio::null())
                 .spawn()
@@ -181,21 +181,21 @@ fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
     }
     // Cost-growth exponents: per (p, Nh) in the contact count, per contact
     // count in Nh (p = 1), and over all solved points in the unknowns.
-    let solved: Vec<&ScalePoint> = points.iter().filter(|p| p.outcome == "solved").collect();
+    let solved: Vec<&ScalePoint> = points.iter().filter(|q| q.outcome == "solved").collect();
     let mut in_contacts = Vec::new();
-    for &(p, nh) in &B5_CASES {
+    for &(modes, nh) in &B5_CASES {
         let pts: Vec<(f64, f64)> = solved
             .iter()
-            .filter(|s| s.p == p && s.nh == nh)
+            .filter(|s| s.p == modes && s.nh == nh)
             .filter_map(|s| Some((s.contacts as f64, s.wall_time_s?)))
             .collect();
         let mem: Vec<(f64, f64)> = solved
             .iter()
-            .filter(|s| s.p == p && s.nh == nh)
+            .filter(|s| s.p == modes && s.nh == nh)
             .filter_map(|s| Some((s.contacts as f64, s.peak_memory_mib?)))
             .collect();
         in_contacts.push(serde_json::json!({
-            "p": p, "nh": nh, "time_exponent": growth_exponent(&pts), "memory_exponent": growth_exponent(&mem),
+            "p": modes, "nh": nh, "time_exponent": growth_exponent(&pts), "memory_exponent": growth_exponent(&mem),
         }));
     }
     let mut in_nh = Vec::new();
@@ -217,10 +217,6 @@ fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
         "exponent_in_nh": in_nh,
         "exponent_in_unknowns": growth_exponent(&all),
     }))
-}
-
-fn p_(path: &Path) -> String {
-    p(path)
 }
 
 #[derive(Serialize, Default)]
@@ -342,7 +338,7 @@ pub fn run(a: BenchArgs) -> CmdResult {
         "grid": a.sweep_mu, "points": pts.len(), "solved": sw["solved"], "warm_starts": sw["warm_starts"],
         "wall_time_s": sw["wall_time_s"], "process_wall_s": process,
         "per_point_s": times.iter().sum::<f64>() / times.len().max(1) as f64,
-        "per_warm_point_s": warm.iter().sum::<f64>() / warm.len().max(1) as f64,
+        "per_warm_point_s": (!warm.is_empty()).then(|| warm.iter().sum::<f64>() / warm.len() as f64),
     });
 
     // B3.
@@ -444,11 +440,15 @@ pub fn run(a: BenchArgs) -> CmdResult {
         a.mu, unknowns, wall, iters, amp_steps, b.b1_gchbm["wall_per_iteration_s"].as_f64().unwrap_or(f64::NAN)
     );
     println!(
-        "| B2 sweep {} | {} points, {:.1} s per point, {:.1} s per warm point | |",
+        "| B2 sweep {} | {} points, {:.1} s per point, {} | |",
         a.sweep_mu,
         pts.len(),
         b.b2_sweep["per_point_s"].as_f64().unwrap_or(f64::NAN),
-        b.b2_sweep["per_warm_point_s"].as_f64().unwrap_or(f64::NAN)
+        b.b2_sweep["per_warm_point_s"]
+            .as_f64()
+            .map_or("no warm point".to_string(), |t| format!(
+                "{t:.1} s per warm point"
+            ))
     );
     let st = &b.b1_gchbm["stage_times"];
     let sec = |k: &str| st[k].as_f64().unwrap_or(f64::NAN);

@@ -10,8 +10,11 @@
 //! solution and never fights J₁. An element that does not see harmonic eⱼ
 //! (|δ̂| negligible) enters with its mean tangent. The gradient of Re φⱼ comes
 //! from the analytic eigenvalue sensitivity with the left eigenvector:
-//! dφ = −yᵀ(dK + φ dD)ψ with y = M⁻ᵀ w_v (w the left vector of the first-order
-//! matrix normalized to wᵀ[ψ; φψ] = 1).
+//! dφ = −yᵀ(dK + φ dD)ψ with yᵀ(2φM + D)ψ = 1. Only the tracked eigenpair is
+//! computed, by Newton from the previous shape
+//! ([`crate::stability::eigenpair`]); the whole first-order spectrum (then
+//! y = M⁻ᵀ w_v, w the left vector normalized to wᵀ[ψ; φψ] = 1) only when that
+//! fails.
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
@@ -129,9 +132,10 @@ pub enum ConstraintError {
 
 /// The eigenpair of the equivalent system s²M + sD + K that continues
 /// `reference` near `target`, with its left vector y (yᵀ(2sM + D)ψ = 1) when
-/// `left` (fundamental `j`, for the error): refined from the reference by [`eigenpair::refine`] (a few complex
-/// LUs of size n), or, when that fails, picked from the whole first-order
-/// spectrum (near `target`, similar shape).
+/// `left`; `j` is the fundamental, for the error. Refined from the reference
+/// by [`eigenpair::refine`] (a few complex LUs of size n), or, when that
+/// fails, picked from the whole first-order spectrum (near `target`, similar
+/// shape).
 fn tracked_mode(
     m: &Mat<f64>,
     d: &Mat<f64>,

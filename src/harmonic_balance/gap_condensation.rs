@@ -30,8 +30,9 @@
 //! many iterations as the dof condensation. H is evaluated as a sum over the
 //! 2n poles of the linear structure ([`super::modal_receptance`], one
 //! eigen-analysis per problem), so an evaluation costs 2n·n_c² per harmonic
-//! plus one inverse of H (n_c × n_c); where the modal form fails its check
-//! against direct factorizations, one complex LU of Zˢ (n × n) per harmonic.
+//! plus one inverse of H (n_c × n_c); where the modal form would cost more
+//! (n_c comparable to n) or fails its check against direct factorizations,
+//! one complex LU of Zˢ (n × n) per harmonic.
 //! It supports displacement-dependent scalar-gap laws (the contacts); laws that
 //! depend on velocity or have no scalar gap keep the dof condensation of
 //! [`super::condense`].
