@@ -3,7 +3,7 @@
 //! `integrate` and `stability`.
 
 mod common;
-use common::squeal;
+use common::{assert_frequencies_close, squeal};
 
 /// Keys whose values measure the machine rather than the model: the wall
 /// time and the wall time per stage.
@@ -114,15 +114,7 @@ fn one_and_two_threads_give_the_same_solution() {
     assert_eq!(a["p"], 2);
     assert_eq!(a["iterations"], b["iterations"]);
     assert_eq!(a["diagnosis"], b["diagnosis"]);
-    for (x, y) in a["frequencies_hz"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip(b["frequencies_hz"].as_array().unwrap())
-    {
-        let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-        assert!((x - y).abs() <= 1e-10 * x, "frequency {x} vs {y}");
-    }
+    assert_frequencies_close(a, b, 1e-10, "one vs two threads");
     let (mut ca, mut cb) = (Vec::new(), Vec::new());
     numbers(&a["coefficients"], &mut ca);
     numbers(&b["coefficients"], &mut cb);

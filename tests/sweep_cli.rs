@@ -4,7 +4,7 @@
 //! same points as the uninterrupted one.
 
 mod common;
-use common::squeal;
+use common::{assert_frequencies_close, squeal};
 
 fn read(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -16,22 +16,22 @@ fn strip(mut v: serde_json::Value) -> serde_json::Value {
     v
 }
 
+/// The two-mode model's sweep across its second Hopf point (output options aside).
+const TWO_MODE_SWEEP: [&str; 7] = [
+    "sweep",
+    "--example",
+    "two-mode",
+    "--mu",
+    "0.14:0.2:0.02",
+    "--nh",
+    "5",
+];
+
 #[test]
 fn sweep_across_the_second_hopf_point_and_resume() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sweep");
-    let args = [
-        "sweep",
-        "--example",
-        "two-mode",
-        "--mu",
-        "0.14:0.2:0.02",
-        "--nh",
-        "5",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ];
+    let args = [&TWO_MODE_SWEEP[..], &["--out", out.to_str().unwrap(), "-q"]].concat();
     let (code, text) = squeal(&args);
     assert_eq!(code, 0, "{text}");
     let s = read(&out.join("sweep.json"));
@@ -63,13 +63,7 @@ fn sweep_across_the_second_hopf_point_and_resume() {
     ]);
     assert_eq!(code, 0, "{text}");
     let fresh = read(&hb);
-    for j in 0..2 {
-        let (a, b) = (
-            pts[3]["frequencies_hz"][j].as_f64().unwrap(),
-            fresh["frequencies_hz"][j].as_f64().unwrap(),
-        );
-        assert!((a - b).abs() < 1e-4 * b, "f{}: sweep {a}, solve {b}", j + 1);
-    }
+    assert_frequencies_close(&fresh, &pts[3], 1e-4, "sweep vs solve at μ = 0.2");
     // Interrupt: drop the last two points and the summary, then resume.
     let before: Vec<serde_json::Value> = (0..4)
         .map(|i| strip(read(&out.join(format!("points/{i:03}.json")))))
@@ -198,21 +192,8 @@ fn two_shards_merged_by_resume_give_the_unsharded_sweep() {
     let dir = tempfile::tempdir().unwrap();
     let (whole, sharded) = (dir.path().join("whole"), dir.path().join("sharded"));
     let args = |out: &std::path::Path, extra: &[&str]| -> Vec<String> {
-        let mut v: Vec<String> = [
-            "sweep",
-            "--example",
-            "two-mode",
-            "--mu",
-            "0.14:0.2:0.02",
-            "--nh",
-            "5",
-            "-q",
-            "--out",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        v.push(out.to_str().unwrap().to_string());
+        let mut v: Vec<String> = TWO_MODE_SWEEP.iter().map(|s| s.to_string()).collect();
+        v.extend(["-q", "--out", out.to_str().unwrap()].map(String::from));
         v.extend(extra.iter().map(|s| s.to_string()));
         v
     };
@@ -246,15 +227,7 @@ fn two_shards_merged_by_resume_give_the_unsharded_sweep() {
     for (x, y) in pa.iter().zip(pb) {
         assert_eq!(x["status"], y["status"]);
         assert_eq!(x["p"], y["p"]);
-        for (fx, fy) in x["frequencies_hz"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .zip(y["frequencies_hz"].as_array().unwrap())
-        {
-            let (fx, fy) = (fx.as_f64().unwrap(), fy.as_f64().unwrap());
-            assert!((fx - fy).abs() < 1e-4 * fx, "μ = {}: {fx} vs {fy}", x["mu"]);
-        }
+        assert_frequencies_close(x, y, 1e-4, &format!("μ = {}", x["mu"]));
     }
     // A bad shard is refused before anything is written.
     let bad = dir.path().join("bad");

@@ -284,16 +284,9 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let (ss, warm, restart_reason) = step(&model, mu, &settings, prev.as_ref(), &mut progress);
     let ss = ss.map_err(setup_failure)?;
     let sol = &ss.solution;
-    let vanished = ss.vanished_fundamental();
     let valid = ss.is_valid();
-    let diagnosis = if let Some(j) = vanished.filter(|_| ss.is_converged_and_resolved()) {
-        format!(
-            "mode vanished: fundamental {} ({:.4} Hz) has no amplitude in the response; this is the {}-frequency solution (try --modes {})",
-            j + 1,
-            ss.frequencies_hz()[j],
-            ss.p - 1,
-            ss.p - 1
-        )
+    let diagnosis = if let Some(why) = ss.vanished_diagnosis() {
+        format!("{why} (try --modes {})", ss.p - 1)
     } else if sol.converged && !ss.is_converged_and_resolved() {
         "converged, but not resolved by the AFT grid (raise --n-tau)".to_string()
     } else if let Some(f) = ss.stability.as_ref().filter(|f| !f.stable) {

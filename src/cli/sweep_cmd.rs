@@ -189,14 +189,9 @@ pub fn run(a: SweepArgs) -> CmdResult {
                     floquet_stable: ss.stability.as_ref().map(|f| f.stable),
                     floquet_max_real: ss.stability.as_ref().map(|f| f.max_real),
                     selection: ss.selection.clone(),
-                    diagnosis: match ss.vanished_fundamental() {
-                        Some(j) if ss.is_converged_and_resolved() => format!(
-                            "mode vanished: fundamental {} has no amplitude in the response (the {}-frequency solution)",
-                            j + 1,
-                            ss.p - 1
-                        ),
-                        _ => ss.solution.diagnosis.clone(),
-                    },
+                    diagnosis: ss
+                        .vanished_diagnosis()
+                        .unwrap_or_else(|| ss.solution.diagnosis.clone()),
                     wall_time_s: ss.wall_time_s,
                     coefficients: Some(ss.coefficients.clone()),
                 };

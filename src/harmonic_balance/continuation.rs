@@ -40,7 +40,7 @@ impl Previous {
 
 /// Why a warm result was not kept (`None`: it is).
 pub fn rejection(ss: &SteadyState, prev: &Previous) -> Option<String> {
-    if ss.vanished_fundamental().is_some() && ss.is_converged_and_resolved() {
+    if ss.vanished_diagnosis().is_some() {
         return Some("a fundamental vanished from the response".into());
     }
     if !ss.is_valid() {

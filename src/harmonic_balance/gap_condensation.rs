@@ -203,12 +203,8 @@ impl<'a> GapProblem<'a> {
         let basis = aft.basis();
         // The modal receptance, checked against direct factorizations at
         // λ = i·w for w = 0.3, 1 and 3 times the spectrum's scale ω_ref.
-        let w_ref = crate::stability::FirstOrder::new(&sys.m, &sys.d, &ks)
-            .map(|f| f.omega_ref())
-            .unwrap_or(1.0);
-        let checks: Vec<c64> = [0.3, 1.0, 3.0].iter().map(|f| c64::new(0.0, f * w_ref)).collect();
         let modal = if super::modal_receptance::pays(n, nc_el) {
-            ModalReceptance::new(&sys.m, &sys.d, &ks, &at, &bmat, &checks)
+            ModalReceptance::new(&sys.m, &sys.d, &ks, &at, &bmat, &[0.3, 1.0, 3.0])
         } else {
             None
         };

@@ -67,14 +67,15 @@ impl ModalReceptance {
     /// The modal form for M, D, Kˢ with gap rows `at` (n_c × n) and force
     /// columns `b` (n × n_c); `None` when the eigen-analysis fails or its
     /// receptance differs from the direct one by more than [`CHECK_TOL`] at
-    /// `checks` (values of λ, e.g. the harmonics' i·kω).
+    /// λ = i·f·ω_ref for each f in `checks` (ω_ref the first-order matrix's
+    /// balancing frequency, the spectrum's scale).
     pub fn new(
         m: &Mat<f64>,
         d: &Mat<f64>,
         ks: &Mat<f64>,
         at: &Mat<f64>,
         b: &Mat<f64>,
-        checks: &[c64],
+        checks: &[f64],
     ) -> Option<Self> {
         let n = m.nrows();
         let fo = FirstOrder::new(m, d, ks).ok()?;
@@ -103,7 +104,8 @@ impl ModalReceptance {
             u,
             check_error: 0.0,
         };
-        for &lambda in checks {
+        for &f in checks {
+            let lambda = c64::new(0.0, f * w);
             let h0 = direct(m, d, ks, at, b, lambda);
             let h1 = mr.h(lambda);
             let err = max_abs(&(&h1 - &h0)) / max_abs(&h0).max(f64::MIN_POSITIVE);
@@ -146,14 +148,10 @@ impl ModalReceptance {
 
     /// Zˢ(λ)⁻¹ B (n × n_c).
     pub fn x(&self, lambda: c64) -> Mat<c64> {
-        let (n, nc) = (self.u.nrows(), self.q.ncols());
-        let scaled = Mat::<c64>::from_fn(self.poles.len(), nc, |r, j| {
+        let scaled = Mat::<c64>::from_fn(self.poles.len(), self.q.ncols(), |r, j| {
             self.q[(r, j)] / (lambda - self.poles[r])
         });
-        debug_assert_eq!(self.u.ncols(), scaled.nrows());
-        let x = &self.u * scaled;
-        debug_assert_eq!((x.nrows(), x.ncols()), (n, nc));
-        x
+        &self.u * scaled
     }
 }
 
@@ -202,7 +200,7 @@ mod tests {
     #[test]
     fn receptance_and_its_derivative_match_direct_factorizations() {
         let (m, d, k, at, b) = structure(10);
-        let checks = [c64::new(0.0, 500.0)];
+        let checks = [0.25];
         let mr = ModalReceptance::new(&m, &d, &k, &at, &b, &checks).expect("modal form");
         for lambda in [
             c64::new(0.0, 1200.0),
@@ -242,7 +240,7 @@ mod tests {
         });
         let at = Mat::<f64>::identity(2, 2);
         let b = Mat::<f64>::identity(2, 2);
-        let checks = [c64::new(0.0, 0.7), c64::new(0.1, 2.0)];
+        let checks = [0.7, 2.0];
         assert!(ModalReceptance::new(&m, &d, &k, &at, &b, &checks).is_none());
     }
 }

@@ -226,6 +226,21 @@ impl SteadyState {
         a.iter().position(|&x| x < super::continuation::VANISHED * top)
     }
 
+    /// Why a converged and resolved p ≥ 2 solution is not a result: the
+    /// fundamental that vanished (`None` when none did, or when the solve
+    /// failed for another reason).
+    pub fn vanished_diagnosis(&self) -> Option<String> {
+        let j = self
+            .vanished_fundamental()
+            .filter(|_| self.is_converged_and_resolved())?;
+        Some(format!(
+            "mode vanished: fundamental {} ({:.4} Hz) has no amplitude in the response; this is the {}-frequency solution",
+            j + 1,
+            self.frequencies_hz()[j],
+            self.p - 1
+        ))
+    }
+
     /// Fundamentals [Hz].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.solution

@@ -136,9 +136,9 @@ pub fn refine(
     let mut s = rayleigh_root(m, d, k, reference, target).ok_or(EigenpairError::BadReference)?;
     let mut x: Vec<c64> = v.iter().map(|z| z / vv).collect();
     let vh = |u: &[c64]| -> c64 { v.iter().zip(u).map(|(a, b)| a.conj() * b).sum() };
-    let mut converged = false;
     let mut iterations = 0;
-    let mut lu_at_s = None;
+    // The factorization at the last shift, once converged.
+    let mut converged_lu = None;
     while iterations < opts.max_iterations {
         iterations += 1;
         let lu = q_matrix(m, d, k, s).partial_piv_lu();
@@ -158,15 +158,11 @@ pub fn refine(
         s -= ds;
         x = u.iter().map(|z| z / vu).collect();
         if ds.norm() <= opts.tol * s.norm() {
-            converged = true;
-            lu_at_s = Some(lu);
+            converged_lu = Some(lu);
             break;
         }
     }
-    let lu = match (converged, lu_at_s) {
-        (true, Some(lu)) => lu,
-        _ => return Err(EigenpairError::NoConvergence(iterations)),
-    };
+    let lu = converged_lu.ok_or(EigenpairError::NoConvergence(iterations))?;
     // The shape as ComplexMode's: unit norm, largest component real positive.
     let (imax, _) = x.iter().enumerate().fold(
         (0, -1.0),

@@ -48,3 +48,17 @@ pub fn kill_when_exists(args: &[String], marker: &std::path::Path, timeout: std:
     child.kill().unwrap();
     child.wait().unwrap();
 }
+
+/// Asserts that two results' `frequencies_hz` have the same length and agree
+/// to `rel` relative: |a − b| < rel·a for each fundamental.
+pub fn assert_frequencies_close(a: &serde_json::Value, b: &serde_json::Value, rel: f64, what: &str) {
+    let (fa, fb) = (
+        a["frequencies_hz"].as_array().unwrap(),
+        b["frequencies_hz"].as_array().unwrap(),
+    );
+    assert_eq!(fa.len(), fb.len(), "{what}: {fa:?} vs {fb:?}");
+    for (x, y) in fa.iter().zip(fb) {
+        let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+        assert!((x - y).abs() < rel * x, "{what}: {x} vs {y}");
+    }
+}
