@@ -65,10 +65,15 @@ pub struct RunArgs {
     #[arg(long, default_value = "gaps")]
     condense: String,
     /// Time steps per period of the highest unstable mode (implicit generalized-α).
-    #[arg(long, default_value_t = 48)]
+    /// On the brake's torus at μ = 0.29, 48 steps left the RMS at the small
+    /// contact dofs 14–18 % off GCHBM's and 72 steps 2–3.4 % (docs/study.md).
+    #[arg(long, default_value_t = 72)]
     steps_per_period: usize,
     /// Cap on the simulated time of each time integration, in periods of the
     /// lowest unstable mode (the integration stops earlier once stationary).
+    /// Longer is not safer on the brake: integrated for 7 s at 72 steps per
+    /// period, μ = 0.33 left the torus for a second, large-amplitude state
+    /// (docs/study.md).
     #[arg(long, default_value_t = 3000.0)]
     periods: f64,
     #[arg(long, short)]
@@ -439,6 +444,11 @@ pub fn run(a: RunArgs) -> CmdResult {
         )));
     }
 
+    // From here the time integrations (three threads) and the GCHBM steps
+    // share the cores: every dense kernel runs sequentially (a 158-dof LU or
+    // product split over two threads made one brake integration 32 % slower:
+    // 0.3 s of brake time in 6.19 s instead of 4.68 s).
+    faer::set_global_parallelism(faer::Par::Seq);
     // The time-integration threads: jobs (step name, arguments) in, records out.
     let (job_tx, job_rx) = mpsc::channel::<(String, Vec<String>)>();
     let job_rx = Arc::new(Mutex::new(job_rx));

@@ -259,6 +259,10 @@ struct Output<'a> {
     stability: Option<&'a Floquet>,
     /// Unstable cycles passed on the way to this one.
     passed_cycles: &'a [PassedCycle],
+    /// p ≥ 2: eigenvalues [Re, Im] 1/s of the amplitudes' linearized slow flow
+    /// (Re < 0: amplitude perturbations of the torus decay; Im: their
+    /// modulation frequency).
+    slow_flow_eigenvalues: &'a [[f64; 2]],
     wall_time_s: f64,
     /// The wall time by stage (AFT, condensation, J₂ eigen-analyses, Hill, linear solves).
     stage_times: squeal::profile::StageTimes,
@@ -334,6 +338,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         resolution: ss.resolution.as_ref(),
         stability: ss.stability.as_ref(),
         passed_cycles: &ss.passed,
+        slow_flow_eigenvalues: &ss.slow_flow,
         wall_time_s: ss.wall_time_s,
         stage_times: ss.stage_times,
         peak_memory_mib: squeal::profile::peak_memory_mib(),
@@ -365,6 +370,35 @@ pub fn run(a: SolveArgs) -> CmdResult {
                 f.basis_modes.map(|m| format!(", {m} modes")).unwrap_or_default(),
                 if f.stable { "stable" } else { "UNSTABLE" },
                 f.max_real
+            );
+        }
+        if !ss.slow_flow.is_empty() {
+            let two_pi = 2.0 * std::f64::consts::PI;
+            let list: Vec<String> = ss
+                .slow_flow
+                .iter()
+                .filter(|e| e[1] >= 0.0)
+                .map(|e| {
+                    if e[1] > 0.0 {
+                        format!(
+                            "{:.3} ± {:.2}i 1/s ({:.2} Hz modulation)",
+                            e[0],
+                            e[1],
+                            e[1] / two_pi
+                        )
+                    } else {
+                        format!("{:.3} 1/s", e[0])
+                    }
+                })
+                .collect();
+            println!(
+                "  amplitude slow flow: {} — {}",
+                list.join(", "),
+                if ss.slow_flow.iter().all(|e| e[0] < 0.0) {
+                    "amplitude perturbations decay"
+                } else {
+                    "an amplitude perturbation GROWS"
+                }
             );
         }
         if let Some(r) = &ss.resolution {

@@ -95,12 +95,15 @@ fn phase_indices(prob: &dyn HarmonicBalance, start: &Start, j: usize) -> (usize,
     )
 }
 
-/// Newton on R_σ = 0 at fixed amplitudes, from (z, ω, σ).
+/// Newton on R_σ = 0 at fixed amplitudes, from (z, ω, σ). A fundamental j
+/// with `held[j]` false keeps σⱼ = 0 and its amplitude free instead (it is at
+/// its own steady state); its column of dσ/dA is 0.
 #[allow(clippy::too_many_arguments)]
 fn inner_solve(
     prob: &mut dyn HarmonicBalance,
     start: &Start,
     amps: &[f64],
+    held: &[bool],
     mut z: Vec<f64>,
     mut omega: Vec<f64>,
     mut sigma: Vec<f64>,
@@ -111,7 +114,11 @@ fn inner_solve(
     let dim = nz + 2 * p;
     let idx: Vec<(usize, usize)> = (0..p).map(|j| phase_indices(&*prob, start, j)).collect();
     for j in 0..p {
-        z[idx[j].0] = amps[j];
+        if held[j] {
+            z[idx[j].0] = amps[j];
+        } else {
+            sigma[j] = 0.0;
+        }
         z[idx[j].1] = 0.0;
     }
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -134,13 +141,17 @@ fn inner_solve(
         }
         for j in 0..p {
             a[(nz + j, idx[j].1)] = 1.0;
-            a[(nz + p + j, idx[j].0)] = 1.0;
+            if held[j] {
+                a[(nz + p + j, idx[j].0)] = 1.0;
+            } else {
+                a[(nz + p + j, nz + p + j)] = 1.0;
+            }
         }
         let lu = crate::profile::timed(crate::profile::Stage::LinearSolve, || a.partial_piv_lu());
         if rel < opt.tol {
             // dx/dA: J dx = e (amplitude rows), so column j of dσ/dA.
             let mut e = Mat::<f64>::zeros(dim, p);
-            for j in 0..p {
+            for j in (0..p).filter(|&j| held[j]) {
                 e[(nz + p + j, j)] = 1.0;
             }
             let sens = lu.solve(&e);
@@ -250,7 +261,17 @@ pub fn amplitude_controlled(
         out
     };
     let z0 = scaled(&start.z, &target, &amps);
-    let mut cur = match inner_solve(prob, start, &amps, z0, start.omega.clone(), vec![0.0; p], opt) {
+    let all = vec![true; p];
+    let mut cur = match inner_solve(
+        prob,
+        start,
+        &amps,
+        &all,
+        z0,
+        start.omega.clone(),
+        vec![0.0; p],
+        opt,
+    ) {
         Some(c) => c,
         None => {
             return fail(
@@ -358,7 +379,16 @@ pub fn amplitude_controlled(
         for halving in 0..12 {
             let trial: Vec<f64> = (0..p).map(|j| amps[j] + t * da[j]).collect();
             let zt = scaled(&cur.z, &amps, &trial);
-            if let Some(c) = inner_solve(prob, start, &trial, zt, cur.omega.clone(), cur.sigma.clone(), opt) {
+            if let Some(c) = inner_solve(
+                prob,
+                start,
+                &trial,
+                &all,
+                zt,
+                cur.omega.clone(),
+                cur.sigma.clone(),
+                opt,
+            ) {
                 let step: Vec<f64> = (0..p).map(|j| t * da[j]).collect();
                 // The shortest steps are taken as they come (a kink of σ(A)
                 // where a contact starts to open cannot be resolved further).
@@ -394,4 +424,171 @@ pub fn amplitude_controlled(
     }
     let why = format!("σ not driven to 0 in {} amplitude steps", opt.max_outer);
     past_fold(prob, &last_growing, history, why)
+}
+
+/// The amplitude of fundamental `j` at which its growth rate σⱼ vanishes while
+/// every other fundamental stays at its own steady state (σ = 0, amplitude
+/// free): a scalar root search on σⱼ(Aⱼ) from the start's Aⱼ, by Newton with
+/// dσⱼ/dAⱼ from the factorization, inside a bracket once σⱼ has changed sign,
+/// at most a factor of 2 per step before. This is how a torus is reached from
+/// a cycle and one growing perturbation of it ([`super::torus_start`]): with
+/// p amplitudes stepped together (as [`amplitude_controlled`] does) the brake's
+/// torus stalled, the cycle's growth rate turning negative as soon as the
+/// perturbation took energy from it.
+pub fn settle_one_amplitude(
+    prob: &mut dyn HarmonicBalance,
+    start: &Start,
+    j: usize,
+    opt: &AmplitudeOptions,
+) -> AmplitudeResult {
+    let p = prob.p();
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut history = Vec::new();
+    let fail = |history: Vec<AmplitudeStep>, why: String| AmplitudeResult {
+        converged: false,
+        start: start.clone(),
+        history,
+        diagnosis: why,
+    };
+    let ci = phase_indices(&*prob, start, j).0;
+    let a0 = start.z[ci];
+    if !(a0.is_finite() && a0 > 0.0) || j >= p {
+        return fail(history, "the start has no amplitude on the fundamental".into());
+    }
+    let held: Vec<bool> = (0..p).map(|i| i == j).collect();
+    let (n, r) = (prob.block(), prob.fundamental_row(j));
+    // The start's z with row eⱼ scaled from amplitude `from` to `to`.
+    let scaled = |z: &[f64], from: f64, to: f64| -> Vec<f64> {
+        let mut out = z.to_vec();
+        for c in [2 * r - 1, 2 * r] {
+            for i in 0..n {
+                out[c * n + i] *= to / from;
+            }
+        }
+        out
+    };
+    let solve_at = |prob: &mut dyn HarmonicBalance, a: f64, from: &Inner, a_from: f64| {
+        let mut sigma = from.sigma.clone();
+        sigma[j] = from.sigma[j];
+        inner_solve(
+            prob,
+            start,
+            &vec_with(p, j, a),
+            &held,
+            scaled(&from.z, a_from, a),
+            from.omega.clone(),
+            sigma,
+            opt,
+        )
+    };
+    let Some(mut cur) = inner_solve(
+        prob,
+        start,
+        &vec_with(p, j, a0),
+        &held,
+        start.z.clone(),
+        start.omega.clone(),
+        vec![0.0; p],
+        opt,
+    ) else {
+        return fail(history, "the start did not converge at its amplitude".into());
+    };
+    let mut a = a0;
+    let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
+    for _ in 0..opt.max_outer {
+        history.push(AmplitudeStep {
+            amplitudes: vec_with(p, j, a),
+            sigma: cur.sigma.clone(),
+            frequencies_hz: cur.omega.iter().map(|w| w / two_pi).collect(),
+            inner_iterations: cur.iterations,
+        });
+        let sj = cur.sigma[j];
+        if (sj / cur.omega[j]).abs() < opt.sigma_tol {
+            let mut st = start.clone();
+            st.z = cur.z;
+            st.omega = cur.omega;
+            return AmplitudeResult {
+                converged: true,
+                start: st,
+                history,
+                diagnosis: "converged".into(),
+            };
+        }
+        if sj > 0.0 {
+            lo = lo.max(a);
+        } else {
+            hi = hi.min(a);
+        }
+        let grows = sj > 0.0;
+        let mut want = a - sj / cur.dsigma[(j, j)];
+        if !want.is_finite() || (grows && want <= a) || (!grows && want >= a) {
+            want = if grows { 2.0 * a } else { 0.5 * a };
+        }
+        want = want.clamp(0.5 * a, 2.0 * a);
+        if lo > 0.0 && hi.is_finite() && !(want > lo && want < hi) {
+            want = (lo * hi).sqrt();
+        }
+        let mut next = None;
+        let mut t = 1.0;
+        for halving in 0..8 {
+            let trial = a + t * (want - a);
+            if let Some(c) = solve_at(prob, trial, &cur, a) {
+                let step = vec_with(p, j, trial - a);
+                if halving >= 6 || prediction_error(&cur, &c, &step) <= 0.5 {
+                    next = Some((trial, c));
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        let Some((an, c)) = next else {
+            return fail(
+                history,
+                format!("the growth rate could not be followed past A = {a:.3e} (σ = {sj:.3e} 1/s)"),
+            );
+        };
+        a = an;
+        cur = c;
+        if a < 1e-3 * a0 {
+            return fail(history, "mode vanished: it decays at every amplitude".into());
+        }
+    }
+    fail(
+        history,
+        format!("σ not driven to 0 in {} amplitude steps", opt.max_outer),
+    )
+}
+
+/// A p-vector with `v` at `j` and 0 elsewhere.
+fn vec_with(p: usize, j: usize, v: f64) -> Vec<f64> {
+    (0..p).map(|i| if i == j { v } else { 0.0 }).collect()
+}
+
+/// The linearized slow flow of the fundamentals' amplitudes about a
+/// steady state `at` (σ = 0; z, ω and the phase unknowns of a solution):
+/// with dAⱼ/dt = σⱼ(A)·Aⱼ (each fundamental grows at its own rate, the
+/// averaging picture of the growing-cycle family), its Jacobian is
+/// diag(A)·dσ/dA, here from one Newton solve with every amplitude held.
+/// Its eigenvalues say whether amplitude perturbations of a torus decay
+/// (Re < 0) and at which modulation frequency (Im): a cheap stability check
+/// for p ≥ 2, where Hill's method does not apply. `None` when the solve fails.
+pub fn slow_flow_jacobian(
+    prob: &mut dyn HarmonicBalance,
+    at: &Start,
+    opt: &AmplitudeOptions,
+) -> Option<Mat<f64>> {
+    let p = prob.p();
+    let amps: Vec<f64> = (0..p).map(|j| at.z[phase_indices(&*prob, at, j).0]).collect();
+    let all = vec![true; p];
+    let c = inner_solve(
+        prob,
+        at,
+        &amps,
+        &all,
+        at.z.clone(),
+        at.omega.clone(),
+        vec![0.0; p],
+        opt,
+    )?;
+    Some(Mat::from_fn(p, p, |r, k| amps[r] * c.dsigma[(r, k)]))
 }

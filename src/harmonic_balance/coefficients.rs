@@ -123,6 +123,21 @@ impl Coefficients {
     }
 
     /// Per fundamental j, the largest first-harmonic amplitude (row eⱼ) over the dofs.
+    /// The complex first harmonic c = cos − i·sin of fundamental j over every
+    /// dof, at unit 2-norm with its largest component real and positive (the
+    /// CEA's normalization); zeros when the row is missing or empty.
+    pub fn fundamental_shape(&self, j: usize) -> Vec<faer::c64> {
+        let n = self.dofs();
+        let Some(r) = super::problem::find_fundamental_row(&self.k, j) else {
+            return vec![faer::c64::new(0.0, 0.0); n];
+        };
+        let c: Vec<faer::c64> = (0..n)
+            .map(|d| faer::c64::new(self.cos[r][d], -self.sin[r][d]))
+            .collect();
+        let rot = crate::stability::cea::normalizing_factor(&c);
+        c.iter().map(|x| x * rot).collect()
+    }
+
     pub fn fundamental_amplitudes(&self) -> Vec<f64> {
         let p = self.k.first().map_or(0, Vec::len);
         (0..p)

@@ -25,6 +25,7 @@ pub mod modal_receptance;
 pub mod problem;
 pub mod residual;
 pub mod steady_state;
+pub mod torus_start;
 
 pub use amplitude_control::{amplitude_controlled, AmplitudeOptions, AmplitudeResult, AmplitudeStep};
 pub use coefficients::Coefficients;

@@ -31,17 +31,21 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::amplitude_control::{amplitude_controlled, AmplitudeOptions, AmplitudeResult};
+use super::amplitude_control::{
+    amplitude_controlled, settle_one_amplitude, slow_flow_jacobian, AmplitudeOptions, AmplitudeResult,
+};
 use super::constraint::Linearization;
 use super::gchbm::{polish, solve, GchbmOptions, Solution, Start};
 use super::growth_branch::{continue_to_steady_state, BranchOptions, BranchPoint};
 use super::initialization::{estimate_eta, initial_guess, unstable_modes, StartMode};
 use super::problem::{coef_index, HarmonicBalance};
+use super::torus_start;
 use super::{Coefficients, GapProblem, HbProblem, Partition};
 use crate::model::Model;
 use crate::stability::floquet::{hill, hill_modal, hill_size, Floquet};
 use crate::statics::{solve_static, StaticOptions};
 use crate::time_integration::SecondOrderSystem;
+use faer::c64;
 
 /// Largest fine-grid relative residual accepted by the resolution check.
 pub const RESOLUTION_TOL: f64 = 1e-4;
@@ -184,6 +188,10 @@ pub struct SteadyState {
     pub stability: Option<Floquet>,
     /// Unstable cycles found and passed on the way to this one.
     pub passed: Vec<PassedCycle>,
+    /// p ≥ 2: eigenvalues [Re, Im] 1/s of the amplitudes' linearized slow
+    /// flow ([`super::amplitude_control::slow_flow_jacobian`]); empty when not
+    /// computed.
+    pub slow_flow: Vec<[f64; 2]>,
     pub wall_time_s: f64,
     /// Where the wall time went, by stage (this thread's).
     pub stage_times: crate::profile::StageTimes,
@@ -787,12 +795,18 @@ pub fn solve_steady_state(
         n_tau,
     };
     let mut ss = fin.run(prob, start, sol, progress)?;
+    ss.amplitude = ac;
+    let mut modes = modes;
+    if let Some((note, m2, torus)) = torus_from_cycle(&fin, &ss, &modes[0], progress)? {
+        selection = note;
+        modes.push(m2);
+        ss = torus;
+    }
     ss.mu = mu;
     ss.modes = modes;
     ss.etas = etas;
     ss.build_up = build_up;
     ss.selection = selection;
-    ss.amplitude = ac;
     ss.passed = passed;
     ss.wall_time_s = clock.elapsed().as_secs_f64();
     ss.stage_times = crate::profile::snapshot().since(&stages0);
@@ -801,6 +815,7 @@ pub fn solve_steady_state(
 
 /// What every solve ends with: the resolution check, the Floquet exponents,
 /// the polish and every dof's coefficients.
+#[derive(Clone, Copy)]
 struct Finish<'a> {
     model: &'a Model,
     pr: &'a Prepared,
@@ -890,6 +905,19 @@ impl<'a> Finish<'a> {
         } else {
             None
         };
+        let slow_flow = if p >= 2 && sol.converged {
+            let at = Start {
+                z: sol.z.clone(),
+                omega: sol.omega.clone(),
+                ..start.clone()
+            };
+            slow_flow_jacobian(&mut *prob, &at, &AmplitudeOptions::default())
+                .and_then(|j| j.eigenvalues().ok())
+                .map(|ev| ev.iter().map(|e| [e.re, e.im]).collect())
+                .unwrap_or_default()
+        } else {
+            Vec::new()
+        };
         Ok(SteadyState {
             mu: 0.0,
             p,
@@ -910,10 +938,150 @@ impl<'a> Finish<'a> {
             coefficients,
             stability,
             passed: Vec::new(),
+            slow_flow,
             wall_time_s: 0.0,
             stage_times: Default::default(),
         })
     }
+}
+
+/// Torus starts tried from a growing Floquet perturbation: the second
+/// fundamental's first-harmonic amplitude as a fraction of the cycle's.
+const TORUS_RATIOS: [f64; 2] = [0.05, 0.2];
+
+/// The torus (p = 2) that a Floquet-growing cycle `ss` (p = 1) leads to, from
+/// its most unstable perturbation ([`super::torus_start`]): (selection note,
+/// the new fundamental's mode, the torus), or `None` when the cycle has no
+/// growing perturbation or no torus with both fundamentals present is found.
+fn torus_from_cycle(
+    fin: &Finish,
+    ss: &SteadyState,
+    mode1: &StartMode,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Option<(String, StartMode, SteadyState)>, SetupError> {
+    let s = fin.s;
+    if !(s.modes == ModeChoice::Auto && s.amplitude_control && ss.p == 1 && ss.is_valid()) {
+        return Ok(None);
+    }
+    let Some(f) = ss.stability.as_ref() else {
+        return Ok(None);
+    };
+    let Some(fm) = f.growing.first() else {
+        return Ok(None);
+    };
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let w1 = ss.solution.omega[0];
+    let mut prob = make_problem(
+        &fin.pr.sys,
+        fin.model,
+        &fin.pr.u_static,
+        fin.s.condense,
+        2,
+        fin.s.nh,
+        ss.n_tau,
+    )?;
+    for ratio in TORUS_RATIOS {
+        let Some(ts) =
+            torus_start::from_floquet_mode(&*prob, &ss.coefficients, w1, fm, ratio, mode1.shape.clone())
+        else {
+            return Ok(None);
+        };
+        progress(&format!(
+            "  the cycle's Floquet perturbation at {:.4} Hz grows ({:.3} 1/s): trying a torus from it at {:.0} % of the cycle's amplitude",
+            ts.omega2 / two_pi,
+            fm.exponent.re,
+            100.0 * ratio
+        ));
+        let ac = settle_one_amplitude(&mut *prob, &ts.start, 1, &AmplitudeOptions::default());
+        progress(&format!(
+            "  torus amplitude control: {} after {} steps{}",
+            ac.diagnosis,
+            ac.history.len(),
+            ac.history
+                .last()
+                .map(|h| format!(", σ = {:?} 1/s at A = {:?}", h.sigma, h.amplitudes))
+                .unwrap_or_default()
+        ));
+        if !ac.converged {
+            continue;
+        }
+        let sol = solve(&mut *prob, &ac.start, &gchbm_options(fin.s));
+        if !sol.converged {
+            progress(&format!("  torus GCHBM: {}", sol.diagnosis));
+            continue;
+        }
+        let fresh = make_problem(
+            &fin.pr.sys,
+            fin.model,
+            &fin.pr.u_static,
+            fin.s.condense,
+            2,
+            fin.s.nh,
+            ss.n_tau,
+        )?;
+        let on_grid = Finish {
+            n_tau: ss.n_tau,
+            ..*fin
+        };
+        let mut tor = on_grid.run(fresh, ac.start.clone(), sol, progress)?;
+        if !tor.is_valid() {
+            progress(&format!(
+                "  torus not accepted: {}",
+                tor.vanished_diagnosis()
+                    .unwrap_or_else(|| "not converged or not resolved".into())
+            ));
+            continue;
+        }
+        let note = format!(
+            "p = 2: the cycle at {:.4} Hz has a growing Floquet perturbation ({:.3} 1/s at {:.4} Hz); the torus started from it converged",
+            w1 / two_pi,
+            fm.exponent.re,
+            ts.omega2 / two_pi
+        );
+        tor.amplitude = Some(ac);
+        let m2 = StartMode {
+            s: c64::new(fm.exponent.re, ts.omega2),
+            shape: ts.start.shapes[1].clone(),
+        };
+        return Ok(Some((note, m2, tor)));
+    }
+    Ok(None)
+}
+
+/// The torus that the cycle `cycle` (a p = 1 steady state of `model` at `mu`)
+/// leads to when one of its Floquet perturbations grows: what `--modes auto`
+/// does after a cycle, callable on its own (the cycle may come from
+/// `--select`). `None` when the cycle has no growing perturbation or no torus
+/// with both fundamentals present is found from it.
+pub fn torus_of_cycle(
+    model: &Model,
+    mu: f64,
+    s: &Settings,
+    cycle: &SteadyState,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Option<SteadyState>, SetupError> {
+    let s = Settings {
+        modes: ModeChoice::Auto,
+        ..s.clone()
+    };
+    let pr = prepare(model, mu, &s)?;
+    let fin = Finish {
+        model,
+        pr: &pr,
+        s: &s,
+        n_tau: cycle.n_tau,
+    };
+    let Some(mode1) = cycle.modes.first() else {
+        return Ok(None);
+    };
+    Ok(
+        torus_from_cycle(&fin, cycle, mode1, progress)?.map(|(note, m2, mut ss)| {
+            ss.mu = mu;
+            ss.selection = note;
+            ss.modes = vec![mode1.clone(), m2];
+            ss
+        }),
+    )
 }
 
 /// A previous steady state to start from (a continuation's predictor): every
@@ -1011,11 +1179,7 @@ pub fn solve_warm(
 ) -> Result<SteadyState, SetupError> {
     let clock = Instant::now();
     let stages0 = crate::profile::snapshot();
-    let sel = Settings {
-        modes: ModeChoice::Select(warm.frequencies_hz.clone()),
-        ..s.clone()
-    };
-    let pr = prepare(model, mu, &sel)?;
+    let pr = prepare(model, mu, s)?;
     let p = warm.frequencies_hz.len();
     let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, warm.n_tau)?;
     let omega: Vec<f64> = warm
@@ -1023,10 +1187,21 @@ pub fn solve_warm(
         .iter()
         .map(|f| 2.0 * std::f64::consts::PI * f)
         .collect();
-    // J₂ tracks the CEA modes in the order of the warm fundamentals.
-    let mut modes = pr.modes.clone();
-    modes.sort_by(|a, b| a.s.im.total_cmp(&b.s.im));
-    let shapes = modes.iter().map(|m| m.shape.clone()).collect();
+    // J₂ continues the warm point's own modes: at a harmonic-balance solution
+    // the eⱼ row of every dof is the describing-function system's eigenvector
+    // for iωⱼ (module docs of `constraint`), a fundamental need not be one of
+    // the CEA's unstable modes (the brake's torus carries the 897 Hz mode,
+    // stable at the equilibrium), and the fundamentals need not be in
+    // frequency order.
+    let shapes: Vec<Vec<faer::c64>> = (0..p).map(|j| warm.coefficients.fundamental_shape(j)).collect();
+    let modes: Vec<StartMode> = shapes
+        .iter()
+        .zip(&omega)
+        .map(|(sh, &w)| StartMode {
+            s: c64::new(0.0, w),
+            shape: sh.clone(),
+        })
+        .collect();
     let start = start_from_coefficients(&*prob, &warm.coefficients, &omega, shapes);
     let sol = solve(&mut *prob, &start, &gchbm_options(s));
     progress(&format!(
@@ -1045,6 +1220,12 @@ pub fn solve_warm(
         n_tau: warm.n_tau,
     };
     let mut ss = fin.run(prob, start, sol, progress)?;
+    let mut modes = modes;
+    if let Some((note, m2, torus)) = torus_from_cycle(&fin, &ss, &modes[0], progress)? {
+        ss = torus;
+        ss.selection = note;
+        modes.push(m2);
+    }
     ss.mu = mu;
     ss.modes = modes;
     ss.wall_time_s = clock.elapsed().as_secs_f64();

@@ -147,14 +147,7 @@ impl FirstOrder {
                 continue;
             }
             let mut shape: Vec<c64> = (0..n).map(|i| u[(i, j)]).collect();
-            let (imax, _) =
-                shape.iter().enumerate().fold(
-                    (0, -1.0),
-                    |acc, (i, z)| if z.norm() > acc.1 { (i, z.norm()) } else { acc },
-                );
-            let nrm = shape.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-            let phase = shape[imax] / shape[imax].norm();
-            let factor = phase.conj() / nrm;
+            let factor = normalizing_factor(&shape);
             for z in &mut shape {
                 *z *= factor;
             }
@@ -202,6 +195,22 @@ pub fn mac(a: &[c64], b: &[c64]) -> f64 {
     } else {
         dot.norm_sqr() / (na * nb)
     }
+}
+
+/// The factor that brings a mode shape to the convention of
+/// [`ComplexMode::shape`]: unit 2-norm, largest component real and positive
+/// (1 for a zero shape).
+pub fn normalizing_factor(shape: &[c64]) -> c64 {
+    let big = shape
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(c64::new(0.0, 0.0));
+    let nrm = shape.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    if nrm == 0.0 {
+        return c64::new(1.0, 0.0);
+    }
+    big.conj() / (big.norm() * nrm)
 }
 
 #[cfg(test)]

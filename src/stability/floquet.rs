@@ -45,6 +45,20 @@ pub struct Floquet {
     pub stable: bool,
     /// Modes of the reduced basis ([`hill_modal`]); none for every dof.
     pub basis_modes: Option<usize>,
+    /// Hill's growing perturbations (Re s > 0, trivial excluded), most
+    /// unstable first, one of each complex pair (Im s > 0): where a torus
+    /// would start ([`crate::harmonic_balance::torus_start`]). Empty from the
+    /// monodromy matrix.
+    #[serde(skip)]
+    pub growing: Vec<FloquetMode>,
+}
+
+/// A Floquet perturbation q(t) = e^{st} Σ_k q_k e^{ikωt} of a cycle, every
+/// dof: `harmonics[k + h]` = q_k for k = −h … h.
+#[derive(Clone, Debug)]
+pub struct FloquetMode {
+    pub exponent: c64,
+    pub harmonics: Vec<Vec<c64>>,
 }
 
 /// A non-trivial exponent counts as unstable when it grows by more than this
@@ -121,6 +135,7 @@ fn verdict(mut s: Vec<c64>, omega: f64) -> Floquet {
         max_real,
         stable,
         basis_modes: None,
+        growing: Vec::new(),
     }
 }
 
@@ -338,7 +353,7 @@ fn hill_in_basis_untimed(
     }
     let eig = faer::linalg::solvers::Eigen::new_from_real(a.as_ref()).map_err(|_| FloquetError::Eigen)?;
     let (s, u) = (eig.S().column_vector(), eig.U());
-    let mut scored: Vec<(f64, c64)> = (0..2 * big)
+    let mut scored: Vec<(f64, usize)> = (0..2 * big)
         .map(|e| {
             // Harmonic k's energy in the exponential basis: with real-basis
             // blocks a_k (cos) and b_k (sin), q_{±k} = (a_k ∓ i b_k)/2.
@@ -361,12 +376,38 @@ fn hill_in_basis_untimed(
                 w += ep + em;
                 wk += k as f64 * (ep - em);
             }
-            ((wk / w.max(f64::MIN_POSITIVE)).abs(), s[e])
+            ((wk / w.max(f64::MIN_POSITIVE)).abs(), e)
         })
         .collect();
     scored.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let chosen: Vec<c64> = scored.iter().take(2 * m).map(|x| x.1).collect();
-    Ok(verdict(chosen, omega))
+    let chosen: Vec<usize> = scored.iter().take(2 * m).map(|x| x.1).collect();
+    let mut f = verdict(chosen.iter().map(|&e| s[e]).collect(), omega);
+    // The growing perturbations in every dof: q_0 = a_0, q_{±k} = (a_k ∓ i b_k)/2
+    // of the real-basis eigenvector, mapped through the basis.
+    let i = c64::new(0.0, 1.0);
+    let to_dofs =
+        |x: &[c64]| -> Vec<c64> { (0..n).map(|d| (0..m).map(|b| x[b] * phi[(d, b)]).sum()).collect() };
+    for (ci, &e) in chosen.iter().enumerate() {
+        if ci == f.trivial || s[e].re <= 0.0 || s[e].im <= 0.0 {
+            continue;
+        }
+        let col = |off: usize| -> Vec<c64> { (0..m).map(|d| u[(off + d, e)]).collect() };
+        let mut harmonics = vec![Vec::new(); nb];
+        harmonics[h] = to_dofs(&col(0));
+        for k in 1..=h {
+            let (av, bv) = (col((2 * k - 1) * m), col(2 * k * m));
+            let plus: Vec<c64> = av.iter().zip(&bv).map(|(a, b)| (a - i * b) * 0.5).collect();
+            let minus: Vec<c64> = av.iter().zip(&bv).map(|(a, b)| (a + i * b) * 0.5).collect();
+            harmonics[h + k] = to_dofs(&plus);
+            harmonics[h - k] = to_dofs(&minus);
+        }
+        f.growing.push(FloquetMode {
+            exponent: s[e],
+            harmonics,
+        });
+    }
+    f.growing.sort_by(|a, b| b.exponent.re.total_cmp(&a.exponent.re));
+    Ok(f)
 }
 
 /// W⁻¹ X W for a Hill matrix X in the exponential basis (blocks k = −h…h of

@@ -4,8 +4,9 @@
 //! Second-order accurate; ρ∞ = 1 is the trapezoidal rule (no numerical
 //! damping), smaller ρ∞ damps the highest (unresolved) modes.
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
-use faer::{Col, Mat};
+use faer::{Accum, Col, Mat, Par};
 
 use super::dopri5::IntegrationError;
 use super::system::SecondOrderSystem;
@@ -50,6 +51,11 @@ pub struct GeneralizedAlpha {
     pub factorizations: usize,
     kt: Mat<f64>,
     ct: Mat<f64>,
+    /// The linear part of the Newton matrix, c_m M + c_d D + (1 − α_f) K (the
+    /// step is fixed, so it is built once).
+    s0: Mat<f64>,
+    /// (row, column) pairs where a nonlinear element can have a tangent.
+    pairs: Vec<(usize, usize)>,
 }
 
 impl GeneralizedAlpha {
@@ -70,6 +76,28 @@ impl GeneralizedAlpha {
         let mut a = vec![0.0; n];
         let mut s = sys.scratch();
         sys.acceleration(u0, v0, &mut a, &mut s);
+        let h = opt.h;
+        let (c_m, c_d, c_k) = (
+            (1.0 - am) / (beta * h * h),
+            (1.0 - af) * gamma / (beta * h),
+            1.0 - af,
+        );
+        let s0 = Mat::from_fn(n, n, |i, j| {
+            c_m * sys.m[(i, j)] + c_d * sys.d[(i, j)] + c_k * sys.k[(i, j)]
+        });
+        let mut pairs: Vec<(usize, usize)> = sys
+            .fnl
+            .elements()
+            .iter()
+            .flat_map(|e| {
+                let d = e.dofs().to_vec();
+                d.iter()
+                    .flat_map(|&r| d.iter().map(move |&c| (r, c)))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
         GeneralizedAlpha {
             opt,
             am,
@@ -86,6 +114,8 @@ impl GeneralizedAlpha {
             factorizations: 0,
             kt: Mat::zeros(n, n),
             ct: Mat::zeros(n, n),
+            s0,
+            pairs,
         }
     }
 
@@ -108,6 +138,7 @@ impl GeneralizedAlpha {
         let mut fnl = vec![0.0; n];
         let mut refreshed = false;
         let mut prev_norm = f64::INFINITY;
+        let (c_d, c_k) = ((1.0 - af) * gamma / (beta * h), 1.0 - af);
         for it in 0..self.opt.max_newton {
             for i in 0..n {
                 a1[i] = (x[i] - self.u[i] - h * self.v[i]) / (beta * h * h) - (0.5 / beta - 1.0) * self.a[i];
@@ -122,24 +153,30 @@ impl GeneralizedAlpha {
             } else {
                 sys.fnl.eval(&uf, &vf, &mut fnl, &mut ws);
             }
-            // R = M a_m + D v_f + K u_f + F_nl − F_out.
-            let mut r = Col::<f64>::zeros(n);
-            for i in 0..n {
-                let mut acc = fnl[i] - sys.f_out[i];
-                for j in 0..n {
-                    let amj = (1.0 - am) * a1[j] + am * self.a[j];
-                    acc += sys.m[(i, j)] * amj + sys.d[(i, j)] * vf[j] + sys.k[(i, j)] * uf[j];
-                }
-                r[i] = -acc;
+            // R = M a_m + D v_f + K u_f + F_nl − F_out, the products by faer's
+            // mat-vec (a scalar loop over (i, j) was half of the step's time).
+            // Sequential: the integrations of `squeal run` share the cores
+            // with each other and with GCHBM, and a parallel product or LU of
+            // this size costs more in synchronization than it saves.
+            let amv = Col::<f64>::from_fn(n, |j| (1.0 - am) * a1[j] + am * self.a[j]);
+            let (vfc, ufc) = (
+                Col::<f64>::from_fn(n, |j| vf[j]),
+                Col::<f64>::from_fn(n, |j| uf[j]),
+            );
+            let mut lin = Col::<f64>::zeros(n);
+            for (mat, vec, accum) in [
+                (&sys.m, &amv, Accum::Replace),
+                (&sys.d, &vfc, Accum::Add),
+                (&sys.k, &ufc, Accum::Add),
+            ] {
+                matmul(lin.as_mat_mut(), accum, mat.as_ref(), vec.as_mat(), 1.0, Par::Seq);
             }
+            let r = Col::<f64>::from_fn(n, |i| -(lin[i] + fnl[i] - sys.f_out[i]));
             if need_tangent {
-                let c_m = (1.0 - am) / (beta * h * h);
-                let c_d = (1.0 - af) * gamma / (beta * h);
-                let jac = Mat::from_fn(n, n, |i, j| {
-                    c_m * sys.m[(i, j)]
-                        + c_d * (sys.d[(i, j)] + self.ct[(i, j)])
-                        + (1.0 - af) * (sys.k[(i, j)] + self.kt[(i, j)])
-                });
+                let mut jac = self.s0.clone();
+                for &(i, j) in &self.pairs {
+                    jac[(i, j)] += c_d * self.ct[(i, j)] + c_k * self.kt[(i, j)];
+                }
                 self.lu = Some(jac.partial_piv_lu());
                 self.factorizations += 1;
                 refreshed = true;
