@@ -218,6 +218,45 @@ fn prediction_error(cur: &Inner, next: &Inner, step: &[f64]) -> f64 {
     }
 }
 
+impl AmplitudeResult {
+    /// A failure: the start itself, with the steps taken and why.
+    fn failed(start: &Start, history: Vec<AmplitudeStep>, why: String) -> Self {
+        AmplitudeResult {
+            converged: false,
+            start: start.clone(),
+            history,
+            diagnosis: why,
+        }
+    }
+
+    /// One line for progress output: the diagnosis, the step count and the
+    /// last growth rates and amplitudes.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} after {} steps{}",
+            self.diagnosis,
+            self.history.len(),
+            self.history
+                .last()
+                .map(|h| format!(", last σ = {:?} 1/s at A = {:?}", h.sigma, h.amplitudes))
+                .unwrap_or_default()
+        )
+    }
+}
+
+/// The result of a converged amplitude control: `start` moved to `cur`.
+fn converged(start: &Start, cur: Inner, history: Vec<AmplitudeStep>) -> AmplitudeResult {
+    let mut st = start.clone();
+    st.z = cur.z;
+    st.omega = cur.omega;
+    AmplitudeResult {
+        converged: true,
+        start: st,
+        history,
+        diagnosis: "converged".into(),
+    }
+}
+
 /// Brings `start` (an eq. 38 start) to the harmonic-balance solution with
 /// σ = 0 by amplitude-controlled Newton. On failure the result carries the best
 /// point reached (the start itself if nothing converged) and why.
@@ -233,12 +272,7 @@ pub fn amplitude_controlled(
         .map(|j| start.z[phase_indices(&*prob, start, j).0])
         .collect();
     let mut history = Vec::new();
-    let fail = |history: Vec<AmplitudeStep>, why: String| AmplitudeResult {
-        converged: false,
-        start: start.clone(),
-        history,
-        diagnosis: why,
-    };
+    let fail = |history: Vec<AmplitudeStep>, why: String| AmplitudeResult::failed(start, history, why);
     if target.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
         return fail(history, "the start has no amplitude on a fundamental".into());
     }
@@ -327,15 +361,7 @@ pub fn amplitude_controlled(
             .zip(&cur.omega)
             .all(|(s, w)| (s / w).abs() < opt.sigma_tol)
         {
-            let mut st = start.clone();
-            st.z = cur.z;
-            st.omega = cur.omega;
-            return AmplitudeResult {
-                converged: true,
-                start: st,
-                history,
-                diagnosis: "converged".into(),
-            };
+            return converged(start, cur, history);
         }
         // Brackets: per amplitude, the largest seen with a growing cycle and
         // the smallest with a decaying one.
@@ -444,12 +470,7 @@ pub fn settle_one_amplitude(
     let p = prob.p();
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut history = Vec::new();
-    let fail = |history: Vec<AmplitudeStep>, why: String| AmplitudeResult {
-        converged: false,
-        start: start.clone(),
-        history,
-        diagnosis: why,
-    };
+    let fail = |history: Vec<AmplitudeStep>, why: String| AmplitudeResult::failed(start, history, why);
     let ci = phase_indices(&*prob, start, j).0;
     let a0 = start.z[ci];
     if !(a0.is_finite() && a0 > 0.0) || j >= p {
@@ -504,15 +525,7 @@ pub fn settle_one_amplitude(
         });
         let sj = cur.sigma[j];
         if (sj / cur.omega[j]).abs() < opt.sigma_tol {
-            let mut st = start.clone();
-            st.z = cur.z;
-            st.omega = cur.omega;
-            return AmplitudeResult {
-                converged: true,
-                start: st,
-                history,
-                diagnosis: "converged".into(),
-            };
+            return converged(start, cur, history);
         }
         if sj > 0.0 {
             lo = lo.max(a);

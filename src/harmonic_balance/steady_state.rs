@@ -745,13 +745,8 @@ pub fn solve_steady_state(
                 // amplitude control found that small component decaying,
                 // σ = −3.6 1/s, and stalled.)
                 progress(&format!(
-                    "  build-up start did not converge (amplitude control: {}, {} steps{}; GCHBM: {}, J1 = {:.2e}, J2 = {:.2e}); starting from eq. (38)",
-                    ac.diagnosis,
-                    ac.history.len(),
-                    ac.history
-                        .last()
-                        .map(|h| format!(", last σ = {:?} 1/s at A = {:?}", h.sigma, h.amplitudes))
-                        .unwrap_or_default(),
+                    "  build-up start did not converge (amplitude control: {}; GCHBM: {}, J1 = {:.2e}, J2 = {:.2e}); starting from eq. (38)",
+                    ac.summary(),
                     sol.diagnosis,
                     sol.j1,
                     sol.j2
@@ -971,15 +966,18 @@ fn torus_from_cycle(
     };
     let two_pi = 2.0 * std::f64::consts::PI;
     let w1 = ss.solution.omega[0];
-    let mut prob = make_problem(
-        &fin.pr.sys,
-        fin.model,
-        &fin.pr.u_static,
-        fin.s.condense,
-        2,
-        fin.s.nh,
-        ss.n_tau,
-    )?;
+    let torus_problem = || {
+        make_problem(
+            &fin.pr.sys,
+            fin.model,
+            &fin.pr.u_static,
+            s.condense,
+            2,
+            s.nh,
+            ss.n_tau,
+        )
+    };
+    let mut prob = torus_problem()?;
     for ratio in TORUS_RATIOS {
         let Some(ts) =
             torus_start::from_floquet_mode(&*prob, &ss.coefficients, w1, fm, ratio, mode1.shape.clone())
@@ -993,15 +991,7 @@ fn torus_from_cycle(
             100.0 * ratio
         ));
         let ac = settle_one_amplitude(&mut *prob, &ts.start, 1, &AmplitudeOptions::default());
-        progress(&format!(
-            "  torus amplitude control: {} after {} steps{}",
-            ac.diagnosis,
-            ac.history.len(),
-            ac.history
-                .last()
-                .map(|h| format!(", σ = {:?} 1/s at A = {:?}", h.sigma, h.amplitudes))
-                .unwrap_or_default()
-        ));
+        progress(&format!("  torus amplitude control: {}", ac.summary()));
         if !ac.converged {
             continue;
         }
@@ -1010,15 +1000,7 @@ fn torus_from_cycle(
             progress(&format!("  torus GCHBM: {}", sol.diagnosis));
             continue;
         }
-        let fresh = make_problem(
-            &fin.pr.sys,
-            fin.model,
-            &fin.pr.u_static,
-            fin.s.condense,
-            2,
-            fin.s.nh,
-            ss.n_tau,
-        )?;
+        let fresh = torus_problem()?;
         let on_grid = Finish {
             n_tau: ss.n_tau,
             ..*fin
