@@ -3,9 +3,26 @@
 
 use faer::Mat;
 
+use crate::harmonic_balance::initialization::unstable_modes;
+use crate::harmonic_balance::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem, Solution};
 use crate::nonlinear::van_der_pol::VanDerPolDamping;
 use crate::nonlinear::NonlinearForces;
 use crate::time_integration::SecondOrderSystem;
+
+/// GCHBM on an oscillator about u = 0 (every dof kept): the p lowest
+/// unstable modes, η from the one-harmonic estimate, default options.
+pub fn solve_oscillator(sys: &SecondOrderSystem, p: usize, nh: usize, n_tau: usize) -> Solution {
+    let u0 = vec![0.0; sys.dofs()];
+    let modes = unstable_modes(sys, &u0).expect("the oscillator has unstable modes");
+    let mut modes = modes[..p].to_vec();
+    modes.sort_by(|a, b| a.s.im.total_cmp(&b.s.im));
+    let mut prob = HbProblem::new(sys, p, nh, n_tau);
+    let etas: Vec<f64> = (0..p)
+        .map(|j| estimate_eta(&mut prob, &u0, &modes, j, 1.0).expect("eta"))
+        .collect();
+    let start = initial_guess(&prob, &u0, &modes, &etas);
+    solve(&mut prob, &start, &GchbmOptions::default())
+}
 
 /// ẍ − ε(1 − x²)ẋ + ω²x = 0 on uncoupled dofs, one per entry of `omega`.
 pub fn van_der_pol(epsilon: f64, omega: &[f64]) -> SecondOrderSystem {

@@ -1,12 +1,17 @@
 //! Floquet stability of periodic steady states: Hill's method against the
 //! monodromy matrix of the variational equations, on the Hoffmann contact
 //! model's cycle (stable: the time integration reaches it) and on a generated
-//! pad with two cycles, of which the time integration reaches only one.
+//! pad with two cycles, of which the time integration reaches only one; and
+//! Hill's method on a torus, whose exponents on uncoupled oscillators are
+//! those of its cycles.
 
+use squeal::harmonic_balance::steady_state::full_coefficients;
 use squeal::harmonic_balance::steady_state::{solve_steady_state, ModeChoice, Settings};
+use squeal::harmonic_balance::HbProblem;
 use squeal::model::examples::HoffmannParams;
 use squeal::model::Model;
 use squeal::stability::floquet::{hill, monodromy, Floquet};
+use squeal::test_problems::{solve_oscillator, van_der_pol};
 use squeal::time_integration::SecondOrderSystem;
 
 fn state_at_zero(c: &squeal::harmonic_balance::Coefficients, omega: f64) -> (Vec<f64>, Vec<f64>) {
@@ -63,7 +68,7 @@ fn both(model: &Model, mu: f64, nh: usize, eta: Option<Vec<f64>>) -> (Floquet, F
     assert!(ss.is_valid(), "{}", ss.solution.diagnosis);
     let sys = SecondOrderSystem::from_model(model, mu).unwrap();
     let w = ss.solution.omega[0];
-    let fh = hill(&sys, &ss.coefficients, w, nh).unwrap();
+    let fh = hill(&sys, &ss.coefficients, &[w], nh).unwrap();
     let (u0, v0) = state_at_zero(&ss.coefficients, w);
     let fm = monodromy(&sys, &u0, &v0, w, 1e-10).unwrap();
     show("hill", &fh);
@@ -97,13 +102,13 @@ fn van_der_pol_exponent_is_the_mean_of_the_negative_damping() {
                     .sum::<f64>();
         let exact = eps * (1.0 - mean_x2);
         let w = sol.omega[0];
-        let fh = hill(&sys, &c, w, nh).unwrap();
+        let fh = hill(&sys, &c, &[w], nh).unwrap();
         let (u, v) = state_at_zero(&c, w);
         let fm = monodromy(&sys, &u, &v, w, 1e-11).unwrap();
         // The monodromy integrates its own trajectory (rtol 1e-11) from the
         // harmonic-balance state, so it meets the cycle's value less closely.
         for (name, f, tol) in [("hill", &fh, 1e-8), ("monodromy", &fm, 1e-6)] {
-            let t = f.exponents[f.trivial];
+            let t = f.exponents[f.trivial[0]];
             assert!(
                 t[0].hypot(t[1]) < 1e-7,
                 "ε = {eps}, {name}: trivial exponent {t:?}"
@@ -188,13 +193,77 @@ fn modal_hill_on_a_complete_basis_is_the_full_hill() {
     assert!(ss.is_valid());
     let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
     let w = ss.solution.omega[0];
-    let full = hill(&sys, &ss.coefficients, w, 5).unwrap();
-    let modal = hill_modal(&sys, &ss.coefficients, w, 5, 7).unwrap();
+    let full = hill(&sys, &ss.coefficients, &[w], 5).unwrap();
+    let modal = hill_modal(&sys, &ss.coefficients, &[w], 5, 7).unwrap();
     show("full", &full);
     show("modal 7", &modal);
     assert!(distance(&full, &modal) < 1e-6 * w);
-    let part = hill_modal(&sys, &ss.coefficients, w, 5, 5).unwrap();
+    let part = hill_modal(&sys, &ss.coefficients, &[w], 5, 5).unwrap();
     show("modal 5", &part);
     assert_eq!(part.stable, full.stable);
     assert!((part.max_real - full.max_real).abs() < 0.05 * full.max_real.abs());
+}
+
+/// Coefficients (every dof) and fundamentals of an oscillator's steady state
+/// with p fundamentals and Nh harmonics.
+fn oscillator_state(
+    sys: &SecondOrderSystem,
+    p: usize,
+    nh: usize,
+) -> (squeal::harmonic_balance::Coefficients, Vec<f64>) {
+    let sol = solve_oscillator(sys, p, nh, 32);
+    assert!(sol.converged, "p = {p}: {}", sol.diagnosis);
+    let mut prob = HbProblem::new(sys, p, nh, 32);
+    (full_coefficients(&mut prob, &sol.z, &sol.omega), sol.omega)
+}
+
+/// Two uncoupled van der Pol oscillators (SPEC §6's p = 2 torus): the torus
+/// is the product of the two cycles, so Hill's exponents of the torus are the
+/// union of the cycles' own — each cycle's 0 (now one trivial exponent per
+/// phase τⱼ) and its ≈ −ε — and the torus is stable.
+#[test]
+fn torus_exponents_are_the_union_of_its_uncoupled_cycles() {
+    let (eps, nh) = (0.1, 5);
+    let w = [1.0, 2f64.sqrt()];
+    let sys = van_der_pol(eps, &w);
+    let (c, omega) = oscillator_state(&sys, 2, nh);
+    let torus = hill(&sys, &c, &omega, nh).unwrap();
+    show("torus", &torus);
+    assert_eq!(torus.exponents.len(), 4);
+    assert_eq!(torus.trivial.len(), 2);
+    let mut cycles = Vec::new();
+    for (j, &wj) in w.iter().enumerate() {
+        let one = van_der_pol(eps, &[wj]);
+        let (c1, o1) = oscillator_state(&one, 1, nh);
+        assert!(
+            (o1[0] - omega[j]).abs() < 1e-8,
+            "ω_{j}: {} vs {}",
+            o1[0],
+            omega[j]
+        );
+        let f = hill(&one, &c1, &o1, nh).unwrap();
+        show(&format!("cycle {j}"), &f);
+        assert!(
+            f.max_real < -0.5 * eps && f.max_real > -1.5 * eps,
+            "cycle {j}: {}",
+            f.max_real
+        );
+        cycles.extend(f.exponents);
+    }
+    let union = Floquet {
+        exponents: cycles,
+        ..torus.clone()
+    };
+    let d = distance(&torus, &union);
+    assert!(d < 1e-8, "torus vs its cycles: distance {d:e}");
+    for &t in &torus.trivial {
+        let e = torus.exponents[t];
+        assert!(e[0].hypot(e[1]) < 1e-8, "trivial exponent {e:?}");
+    }
+    assert!(torus.stable && torus.max_real < -0.5 * eps, "{}", torus.max_real);
+    assert!(
+        torus.accurate_to_the_bar(),
+        "trivial error {}",
+        torus.trivial_error
+    );
 }

@@ -3,12 +3,13 @@
 use squeal::harmonic_balance::constraint::{constraint, describing_constraint, Linearization};
 use squeal::harmonic_balance::initialization::unstable_modes;
 use squeal::harmonic_balance::{
-    estimate_eta, initial_guess, solve, GapProblem, GchbmOptions, HarmonicBalance, HbProblem, StartMode,
+    initial_guess, solve, GapProblem, GchbmOptions, HarmonicBalance, HbProblem, StartMode,
 };
 use squeal::model::examples;
 use squeal::statics::{solve_static, StaticOptions};
 use squeal::test_problems::{
-    circle_oscillator, van_der_pol, TWO_VDP_OMEGA, VAN_DER_POL_EPS1_MAX_X, VAN_DER_POL_EPS1_PERIOD,
+    circle_oscillator, solve_oscillator, van_der_pol, TWO_VDP_OMEGA, VAN_DER_POL_EPS1_MAX_X,
+    VAN_DER_POL_EPS1_PERIOD,
 };
 use squeal::time_integration::SecondOrderSystem;
 
@@ -195,24 +196,6 @@ fn check_constraint_gradient(
         }
         assert!(worst < 1e-4, "mode {j}: relative gradient error {worst:e}");
     }
-}
-
-fn solve_oscillator(
-    sys: &SecondOrderSystem,
-    p: usize,
-    nh: usize,
-    n_tau: usize,
-) -> squeal::harmonic_balance::Solution {
-    let u0 = vec![0.0; sys.dofs()];
-    let modes = unstable_modes(sys, &u0).unwrap();
-    let mut modes = modes[..p].to_vec();
-    modes.sort_by(|a, b| a.s.im.total_cmp(&b.s.im));
-    let mut prob = HbProblem::new(sys, p, nh, n_tau);
-    let etas: Vec<f64> = (0..p)
-        .map(|j| estimate_eta(&mut prob, &u0, &modes, j, 1.0).expect("eta"))
-        .collect();
-    let start = initial_guess(&prob, &u0, &modes, &etas);
-    solve(&mut prob, &start, &GchbmOptions::default())
 }
 
 /// First-harmonic amplitude of dof d for fundamental j.

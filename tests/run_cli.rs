@@ -40,7 +40,7 @@ fn results(out: &Path) -> serde_json::Value {
     let o = v.as_object_mut().unwrap();
     o.remove("wall_time_s");
     o.remove("steps");
-    for key in ["agreement", "nh_study"] {
+    for key in ["agreement", "from_gchbm", "nh_study"] {
         for a in o[key].as_array_mut().unwrap() {
             let a = a.as_object_mut().unwrap();
             a.remove("gchbm_wall_s");
@@ -78,6 +78,7 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
         "time/mu0.22/psd.png",
         "figures/nh_study.png",
         "nh/nh2/compare/compare_dof",
+        "case2/compare_from_gchbm/compare_dof",
     ] {
         assert!(html.contains(needle), "report.html lacks {needle}");
     }
@@ -88,6 +89,7 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
         "nh_study.csv",
         "timing.csv",
         "propensity_ratio.csv",
+        "from_gchbm.csv",
     ] {
         let text = std::fs::read_to_string(full.join("tables").join(t)).unwrap();
         assert!(text.lines().count() >= 2, "{t}");
@@ -111,6 +113,15 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
         assert!(fe < 0.01, "{a}");
         assert!(a["unmatched_time_hz"].as_array().unwrap().is_empty(), "{a}");
         assert!(a["peak_error"].as_f64().unwrap().is_finite(), "{a}");
+    }
+    // Each case integrated again from its own solution: the same
+    // fundamentals (it starts on them), and a verdict.
+    let from = s["from_gchbm"].as_array().unwrap();
+    assert_eq!(from.len(), 3);
+    for f in from {
+        assert!(f["frequency_error"].as_f64().unwrap() < 0.01, "{f}");
+        assert!(f["envelope_spread"].as_f64().unwrap().is_finite(), "{f}");
+        assert!(f["stays"].is_boolean(), "{f}");
     }
     let nh: Vec<u64> = s["nh_study"]
         .as_array()

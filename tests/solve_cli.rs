@@ -3,25 +3,48 @@
 
 mod common;
 use common::squeal;
+use std::path::{Path, PathBuf};
+
+/// The Hoffmann contact model of these tests; its contact opens over part of
+/// the cycle.
+const HOFFMANN: [&str; 6] = ["--example", "hoffmann", "--set", "knl=5e9", "--mu", "0.21"];
+
+/// A temporary folder with the Hoffmann cycle solved (Nh = 10) into its
+/// hb.json; the paths hb.json, time.json and cmp.json in it.
+fn hoffmann_cycle() -> (tempfile::TempDir, [PathBuf; 3]) {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = ["hb.json", "time.json", "cmp.json"].map(|f| dir.path().join(f));
+    let hb = paths[0].to_str().unwrap();
+    let (code, text) = squeal(&[&["solve"][..], &HOFFMANN, &["--nh", "10", "--json", hb]].concat());
+    assert_eq!(code, 0, "{text}");
+    (dir, paths)
+}
+
+/// `squeal compare` of `hb` and `time` into `cmp`, asserting the fundamental
+/// within 1e-4 and peak and RMS displacement within 5e-3; the comparison.
+fn assert_agreement(hb: &Path, time: &Path, cmp: &Path) -> serde_json::Value {
+    let (code, text) = squeal(&[
+        "compare",
+        hb.to_str().unwrap(),
+        time.to_str().unwrap(),
+        "--json",
+        cmp.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let c: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cmp).unwrap()).unwrap();
+    let fe = c["frequencies"][0]["rel_error"].as_f64().unwrap();
+    assert!(fe < 1e-4, "frequency error {fe}");
+    for key in ["peak", "rms"] {
+        let e = c["max"][key].as_f64().unwrap();
+        assert!(e < 5e-3, "{key} error {e}");
+    }
+    c
+}
 
 #[test]
 fn gchbm_agrees_with_time_integration_on_the_hoffmann_contact_model() {
-    let dir = tempfile::tempdir().unwrap();
-    let (hb, time, cmp) = (
-        dir.path().join("hb.json"),
-        dir.path().join("time.json"),
-        dir.path().join("cmp.json"),
-    );
-    let model = ["--example", "hoffmann", "--set", "knl=5e9", "--mu", "0.21"];
-    let (code, text) = squeal(
-        &[
-            &["solve"][..],
-            &model,
-            &["--nh", "10", "--json", hb.to_str().unwrap()],
-        ]
-        .concat(),
-    );
-    assert_eq!(code, 0, "{text}");
+    let (_dir, [hb, time, cmp]) = hoffmann_cycle();
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&hb).unwrap()).unwrap();
     assert_eq!(v["converged"], true);
     assert_eq!(v["p"], 1);
@@ -42,7 +65,7 @@ fn gchbm_agrees_with_time_integration_on_the_hoffmann_contact_model() {
     let (code, text) = squeal(
         &[
             &["integrate"][..],
-            &model,
+            &HOFFMANN,
             &[
                 "--t-end",
                 "12",
@@ -57,22 +80,7 @@ fn gchbm_agrees_with_time_integration_on_the_hoffmann_contact_model() {
         .concat(),
     );
     assert_eq!(code, 0, "{text}");
-    let (code, text) = squeal(&[
-        "compare",
-        hb.to_str().unwrap(),
-        time.to_str().unwrap(),
-        "--json",
-        cmp.to_str().unwrap(),
-        "-q",
-    ]);
-    assert_eq!(code, 0, "{text}");
-    let c: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&cmp).unwrap()).unwrap();
-    let fe = c["frequencies"][0]["rel_error"].as_f64().unwrap();
-    assert!(fe < 1e-4, "frequency error {fe}");
-    for key in ["peak", "rms"] {
-        let e = c["max"][key].as_f64().unwrap();
-        assert!(e < 5e-3, "{key} error {e}");
-    }
+    let c = assert_agreement(&hb, &time, &cmp);
     assert!(c["max"]["peak_velocity"].as_f64().unwrap() < 1e-2);
 }
 
@@ -174,4 +182,64 @@ fn solve_out_writes_the_result_the_limit_cycles_and_the_multipliers() {
     assert_eq!(v["stability"]["exponents"].as_array().unwrap().len(), 4);
     assert_eq!(v["resolution"]["resolved"], true);
     assert!(v["passed_cycles"].as_array().unwrap().is_empty());
+}
+
+/// `integrate --from` starts on the GCHBM cycle: its initial state is the
+/// solution's state at t = 0, and with no transient to wait for the envelope
+/// test passes at its first chance (5 windows, 4.35 s; from the perturbed
+/// equilibrium it takes 8.7 s), with the first test's bars met. A solution
+/// of another model is refused.
+#[test]
+fn integration_from_the_gchbm_cycle_stays_on_it() {
+    let (_dir, [hb, time, cmp]) = hoffmann_cycle();
+    let (code, text) = squeal(
+        &[
+            &["integrate"][..],
+            &HOFFMANN,
+            &["--from", hb.to_str().unwrap(), "--t-end", "6", "--rtol", "1e-9"],
+            &["--json", time.to_str().unwrap(), "-q"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{text}");
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (h, t) = (read(&hb), read(&time));
+    assert!(t["started_from"].as_str().unwrap().contains("steady state"));
+    assert_eq!(t["stationary"], true);
+    let t_end = t["t_end"].as_f64().unwrap();
+    assert!(t_end < 4.5, "stationary only at {t_end} s");
+    let w = 2.0 * std::f64::consts::PI * h["frequencies_hz"][0].as_f64().unwrap();
+    let c = &h["coefficients"];
+    for d in 0..2 {
+        let (mut u, mut v) = (0.0, 0.0);
+        for (r, k) in c["k"].as_array().unwrap().iter().enumerate() {
+            u += c["cos"][r][d].as_f64().unwrap();
+            v += k[0].as_f64().unwrap() * w * c["sin"][r][d].as_f64().unwrap();
+        }
+        let (u0, v0) = (
+            t["initial_state"]["u"][d].as_f64().unwrap(),
+            t["initial_state"]["v"][d].as_f64().unwrap(),
+        );
+        assert!(
+            (u0 - u).abs() <= 1e-12 * u.abs().max(1e-9),
+            "dof {d}: u(0) {u0} vs {u}"
+        );
+        assert!(
+            (v0 - v).abs() <= 1e-12 * v.abs().max(1e-6),
+            "dof {d}: v(0) {v0} vs {v}"
+        );
+    }
+    assert_agreement(&hb, &time, &cmp);
+    let (code, text) = squeal(&[
+        "integrate",
+        "--example",
+        "two-mode",
+        "--from",
+        hb.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("[coefficients] has 2 dofs, the model 7"), "{text}");
 }

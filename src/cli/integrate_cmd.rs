@@ -10,7 +10,7 @@ use squeal::report::plot::{self, Color, Figure, Panel, Series};
 use squeal::report::spectra::psd_series;
 use squeal::steady_response::{summarize, ResponseSummary};
 use squeal::time_integration::{
-    integrate, perturbed_start, Method, Run, RunOptions, SecondOrderSystem, State,
+    integrate, on_steady_state, perturbed_start, Method, Run, RunOptions, SecondOrderSystem, State,
 };
 
 use super::output::{write_csv, write_result};
@@ -55,8 +55,14 @@ pub struct IntegrateArgs {
     fixed_end: bool,
     /// Amplitude [m] of the initial perturbation along the unstable modes
     /// (default: 1e-3 of the largest static penetration).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "from")]
     perturbation: Option<f64>,
+    /// Start on a GCHBM steady state of this model (a solve.json or a sweep
+    /// point file) instead of the perturbed equilibrium: its state at t = 0.
+    /// Whether the integration stays on it tests the solution's stability
+    /// (for a torus the only test: a torus has no monodromy matrix).
+    #[arg(long, value_name = "SOLUTION")]
+    from: Option<PathBuf>,
     /// Sampling rate of the recorded signals [Hz] (default: 40× the highest unstable frequency).
     #[arg(long)]
     fs: Option<f64>,
@@ -94,6 +100,9 @@ struct Output<'a> {
     rhs_evaluations: usize,
     wall_time_s: f64,
     fs: f64,
+    /// Where the integration started: the perturbed static equilibrium, or
+    /// a steady state (`--from`).
+    started_from: String,
     #[serde(flatten)]
     response: &'a ResponseSummary,
     envelope: &'a [f64],
@@ -154,6 +163,30 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
     }
     let start = perturbed_start(&model, mu, a.perturbation)
         .map_err(|e| Failure::not_converged(anyhow::anyhow!(e)))?;
+    let start = match &a.from {
+        None => start,
+        Some(path) => {
+            let sol = super::solve_cmd::read_warm(path, &Default::default())?.warm;
+            if sol.coefficients.dofs() != model.dofs() {
+                return Err(Failure::bad_input(anyhow::anyhow!(
+                    "{}: [coefficients] has {} dofs, the model {}\n  fix: give a solution of this model",
+                    path.display(),
+                    sol.coefficients.dofs(),
+                    model.dofs()
+                )));
+            }
+            let omega: Vec<f64> = sol
+                .frequencies_hz
+                .iter()
+                .map(|f| 2.0 * std::f64::consts::PI * f)
+                .collect();
+            on_steady_state(start, &sol.coefficients, &omega)
+        }
+    };
+    let started_from = match &a.from {
+        None => "the perturbed static equilibrium".to_string(),
+        Some(path) => format!("the steady state in {}", path.display()),
+    };
     if !start.unstable && !a.quiet {
         println!("note: no unstable mode at μ = {mu}: the response decays to the static equilibrium");
     }
@@ -182,10 +215,19 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
         .ok_or_else(|| Failure::bad_input(anyhow::anyhow!("the mass matrix is singular")))?;
     if !a.quiet {
         println!(
-            "integrating {} at μ = {mu} ({:?}): unstable modes at {} Hz, perturbation {amp:.3e} m, up to t = {:.4} s",
+            "integrating {} at μ = {mu} ({:?}): unstable modes at {} Hz, from {}, up to t = {:.4} s",
             a.source.describe(),
             opt.method,
-            freqs.iter().map(|f| format!("{f:.2}")).collect::<Vec<_>>().join(", "),
+            freqs
+                .iter()
+                .map(|f| format!("{f:.2}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if a.from.is_some() {
+                started_from.clone()
+            } else {
+                format!("{started_from} (perturbation {amp:.3e} m)")
+            },
             opt.t_end
         );
     }
@@ -236,6 +278,7 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
         rhs_evaluations: run.evaluations,
         wall_time_s: run.wall_time_s,
         fs: run.fs,
+        started_from: started_from.clone(),
         response: &summary,
         envelope: &run.envelope,
         signals,

@@ -256,8 +256,27 @@ impl Cea {
     }
 }
 
-/// The arguments of a time integration at μ.
-fn integrate_args(model: &str, mu: f64, cea: &Cea, a: &RunArgs, dir: &Path) -> Vec<String> {
+/// Periods of the lowest unstable mode integrated from a case's own GCHBM
+/// solution (0.7 s on the brake): long enough for a slow departure (the
+/// brake's torus at μ = 0.33 left after 0.5 s), always to the end.
+pub(super) const FROM_SOLUTION_PERIODS: f64 = 600.0;
+
+/// Where the integration from case k's GCHBM solution is written.
+pub(super) fn from_solution_dir(out: &Path, k: usize) -> PathBuf {
+    out.join(format!("case{}", k + 1)).join("time_from_gchbm")
+}
+
+/// The arguments of a time integration at μ: from the perturbed equilibrium
+/// over `--periods`, or from a GCHBM solution over
+/// [`FROM_SOLUTION_PERIODS`].
+fn integrate_args(
+    model: &str,
+    mu: f64,
+    cea: &Cea,
+    a: &RunArgs,
+    dir: &Path,
+    from: Option<&Path>,
+) -> Vec<String> {
     let f = cea.unstable_at(mu);
     let fmax = f.iter().copied().fold(0.0, f64::max);
     let fmin = f.iter().copied().fold(f64::INFINITY, f64::min);
@@ -274,8 +293,18 @@ fn integrate_args(model: &str, mu: f64, cea: &Cea, a: &RunArgs, dir: &Path) -> V
             s("--dt"),
             format!("{:.6e}", 1.0 / (fmax * a.steps_per_period as f64)),
             s("--t-end"),
-            format!("{:.6e}", a.periods / fmin),
+            format!(
+                "{:.6e}",
+                if from.is_some() {
+                    FROM_SOLUTION_PERIODS
+                } else {
+                    a.periods
+                } / fmin
+            ),
         ]);
+    }
+    if let Some(sol) = from {
+        args.extend([s("--from"), p(sol), s("--fixed-end")]);
     }
     args.extend([s("--out"), p(dir), s("-q")]);
     args
@@ -483,7 +512,7 @@ pub fn run(a: RunArgs) -> CmdResult {
         if !sent.contains(&mu) {
             let _ = job_tx.send((
                 format!("time_mu{mu}"),
-                integrate_args(&mp, mu, &cea, &a, &time_dir(out, mu)),
+                integrate_args(&mp, mu, &cea, &a, &time_dir(out, mu), None),
             ));
             sent.push(mu);
         }
@@ -560,7 +589,6 @@ pub fn run(a: RunArgs) -> CmdResult {
     for &mu in &choice.mu {
         send(mu, &mut sent);
     }
-    drop(job_tx);
 
     // 5. GCHBM at each case (the time integrations run meanwhile).
     // Case 1 from scratch (the paper's "very first computation"); cases 2
@@ -601,10 +629,28 @@ pub fn run(a: RunArgs) -> CmdResult {
             "main",
         )?);
     }
-    if !a.quiet && !sent.is_empty() {
+    // Integrations from the cases' own solutions: does the brake stay on
+    // them? For a torus this is the stability check (it has no monodromy
+    // matrix, and Hill is not accurate enough on the brake).
+    let converged = |path: &Path| read_json(path).is_some_and(|v| v["converged"].as_bool() == Some(true));
+    let mut from_jobs = 0;
+    for (k, &mu) in choice.mu.iter().enumerate() {
+        let sol = case_dir(k).join("gchbm").join("solve.json");
+        if converged(&sol) {
+            let args = integrate_args(&mp, mu, &cea, &a, &from_solution_dir(out, k), Some(&sol));
+            if job_tx
+                .send((format!("case{}_time_from_gchbm", k + 1), args))
+                .is_ok()
+            {
+                from_jobs += 1;
+            }
+        }
+    }
+    drop(job_tx);
+    if !a.quiet && sent.len() + from_jobs > 0 {
         println!("  waiting for the time integrations …");
     }
-    for _ in 0..sent.len() {
+    for _ in 0..sent.len() + from_jobs {
         match done_rx.recv() {
             Ok(r) => records.push(r?),
             Err(_) => break,
@@ -617,8 +663,22 @@ pub fn run(a: RunArgs) -> CmdResult {
     // Comparisons.
     let gchbm_of = |k: usize| case_dir(k).join("gchbm").join("solve.json");
     let time_of = |k: usize| time_dir(out, choice.mu[k]).join("integrate.json");
-    let converged = |path: &Path| read_json(path).is_some_and(|v| v["converged"].as_bool() == Some(true));
     for k in 0..3 {
+        let from = from_solution_dir(out, k).join("integrate.json");
+        if converged(&gchbm_of(k)) && from.exists() {
+            records.push(st.run(
+                &format!("case{}_compare_from_gchbm", k + 1),
+                vec![
+                    s("compare"),
+                    p(&gchbm_of(k)),
+                    p(&from),
+                    s("--out"),
+                    p(&case_dir(k).join("compare_from_gchbm")),
+                    s("-q"),
+                ],
+                "main",
+            )?);
+        }
         if converged(&gchbm_of(k)) && time_of(k).exists() {
             records.push(st.run(
                 &format!("case{}_compare", k + 1),

@@ -12,7 +12,9 @@ use squeal::report::study::{convergence_figure, nh_study_figure, propensity_rati
 use squeal::study::{paper, CaseChoice};
 
 use super::output::write_json;
-use super::run_cmd::{f64s, read_json, s, time_dir, Cea, StepRecord};
+use super::run_cmd::{
+    f64s, from_solution_dir, read_json, s, time_dir, Cea, StepRecord, FROM_SOLUTION_PERIODS,
+};
 use super::Failure;
 
 pub(super) struct ReportInput<'a> {
@@ -54,6 +56,42 @@ struct Agreement {
     iterations: usize,
     floquet_stable: Option<bool>,
     pass: bool,
+}
+
+/// The integration from a case's own GCHBM solution: does the brake stay on
+/// it, and how do the two agree there?
+#[derive(Clone, Debug, Serialize)]
+struct FromSolution {
+    #[serde(flatten)]
+    agreement: Agreement,
+    /// (max − min) / mean of the window RMS over the whole integration.
+    envelope_spread: f64,
+    /// The integration shows only the GCHBM fundamentals and its envelope
+    /// spreads by at most [`STAYS_SPREAD`]: the solution is a stable steady
+    /// state of the full model.
+    stays: bool,
+}
+
+/// Largest envelope spread of an integration that stays on its start.
+const STAYS_SPREAD: f64 = 0.02;
+
+fn from_solution(ag: Agreement, t: &Value) -> FromSolution {
+    let env = f64s(&t["envelope"]);
+    let (lo, hi) = env.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+        (a.min(x), b.max(x))
+    });
+    let mean = env.iter().sum::<f64>() / env.len().max(1) as f64;
+    let envelope_spread = if env.is_empty() {
+        f64::NAN
+    } else {
+        (hi - lo) / mean
+    };
+    let stays = !ag.time_hz.is_empty() && ag.unmatched_time_hz.is_empty() && envelope_spread <= STAYS_SPREAD;
+    FromSolution {
+        agreement: ag,
+        envelope_spread,
+        stays,
+    }
 }
 
 /// A time-integration fundamental whose line reaches this fraction of the
@@ -135,7 +173,15 @@ fn agreement(gchbm: &Path, t: &Value, compare: &Path, contact_dofs: &[usize], nh
         time_wall_s: t["wall_time_s"].as_f64().unwrap_or(f64::NAN),
         time_stationary: t["stationary"].as_bool() == Some(true),
         iterations: g["iterations"].as_u64().unwrap_or(0) as usize,
-        floquet_stable: g["stability"]["stable"].as_bool(),
+        floquet_stable: {
+            let f = &g["stability"];
+            let decided = g["p"].as_u64() == Some(1)
+                || squeal::stability::floquet::accurate_to_the_bar(
+                    f["trivial_error"].as_f64().unwrap_or(f64::INFINITY),
+                    f["period"].as_f64().unwrap_or(f64::INFINITY),
+                );
+            f["stable"].as_bool().filter(|_| decided)
+        },
     }
 }
 
@@ -180,6 +226,8 @@ struct StudySummary<'a> {
     model: &'a str,
     cases: &'a CaseChoice,
     agreement: &'a [Agreement],
+    /// The integrations from the cases' own GCHBM solutions.
+    from_gchbm: &'a [FromSolution],
     nh_study: &'a [Agreement],
     steps: &'a [StepRecord],
     wall_time_s: f64,
@@ -229,6 +277,20 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 c.contact_dofs,
                 c.nh,
             )
+        })
+        .collect();
+    let from_rows: Vec<FromSolution> = (0..3)
+        .filter_map(|k| {
+            let t = read_json(&from_solution_dir(out, k).join("integrate.json"))?;
+            let d = case_dir(k);
+            let ag = agreement(
+                &d.join("gchbm/solve.json"),
+                &t,
+                &d.join("compare_from_gchbm/compare.json"),
+                c.contact_dofs,
+                c.nh,
+            );
+            Some(from_solution(ag, &t))
         })
         .collect();
     let nh_rows: Vec<Agreement> = c
@@ -419,6 +481,51 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
         }
     }
 
+    page.heading(3, "Does the brake stay on the GCHBM solution?");
+    page.paragraph(format!(
+        "Each case's time integration again, started on its GCHBM solution (its state at t = 0, \
+         `squeal integrate --from`) and run for {FROM_SOLUTION_PERIODS:.0} periods of the lowest unstable mode. It \
+         stays when it shows only the GCHBM fundamentals and its envelope spreads by at most {:.0} %: the solution \
+         is then a stable steady state of the full model (for a torus the only check: it has no monodromy matrix). \
+         The integration from the equilibrium above can still end elsewhere when the brake has coexisting \
+         attractors. The bar columns compare GCHBM with this integration.",
+        100.0 * STAYS_SPREAD
+    ));
+    let header = vec![
+        s("case"),
+        s("μ"),
+        s("time f [Hz]"),
+        s("envelope spread"),
+        s("stays"),
+        s("f error"),
+        s("peak error (contacts)"),
+        s("time s"),
+        s("pass"),
+    ];
+    let rows: Vec<Vec<String>> = from_rows
+        .iter()
+        .map(|fr| {
+            let ag = &fr.agreement;
+            vec![
+                s(c.choice.mu.iter().position(|m| *m == ag.mu).map_or(0, |k| k + 1)),
+                s(ag.mu),
+                hz_list(&ag.time_hz),
+                pct(fr.envelope_spread),
+                s(if fr.stays { "yes" } else { "no" }),
+                pct(ag.frequency_error),
+                pct(ag.peak_error),
+                format!("{:.1}", ag.time_wall_s),
+                s(if ag.pass && fr.stays { "yes" } else { "no" }),
+            ]
+        })
+        .collect();
+    if rows.is_empty() {
+        page.paragraph("No case has a converged GCHBM solution to start from.");
+    } else {
+        csv(&tables.join("from_gchbm.csv"), &header, &rows)?;
+        page.table(header, rows, Some("tables/from_gchbm.csv"));
+    }
+
     // CEA.
     page.heading(2, "Complex eigenvalue analysis (Fig. 2)");
     page.figure(
@@ -578,23 +685,30 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 page.figure(&rel(&td.join(stem), out), cap);
             }
         }
-        let mut cmp: Vec<PathBuf> = std::fs::read_dir(d.join("compare"))
-            .map(|r| {
-                r.filter_map(|e| e.ok().map(|e| e.path()))
-                    .filter(|p| p.extension().is_some_and(|x| x == "png"))
-                    .collect()
-            })
-            .unwrap_or_default();
-        cmp.sort();
-        for png in cmp {
-            let stem = png.with_extension("");
-            page.figure(
-                &rel(&stem, out),
-                format!(
-                    "GCHBM (dashed) and time integration (grey): limit cycle and PSD of {} (Figs. 5–8, 15–16)",
-                    stem.file_name().map(|f| f.to_string_lossy().replace("compare_", "")).unwrap_or_default()
-                ),
-            );
+        for (sub, start) in [
+            ("compare", "time integration from the equilibrium"),
+            ("compare_from_gchbm", "time integration from the GCHBM solution"),
+        ] {
+            let mut cmp: Vec<PathBuf> = std::fs::read_dir(d.join(sub))
+                .map(|r| {
+                    r.filter_map(|e| e.ok().map(|e| e.path()))
+                        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+                        .collect()
+                })
+                .unwrap_or_default();
+            cmp.sort();
+            for png in cmp {
+                let stem = png.with_extension("");
+                page.figure(
+                    &rel(&stem, out),
+                    format!(
+                        "GCHBM (dashed) and {start} (grey): limit cycle and PSD of {} (Figs. 5–8, 15–16)",
+                        stem.file_name()
+                            .map(|f| f.to_string_lossy().replace("compare_", ""))
+                            .unwrap_or_default()
+                    ),
+                );
+            }
         }
     }
 
@@ -706,6 +820,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
         model: c.model_name,
         cases: c.choice,
         agreement: &agree,
+        from_gchbm: &from_rows,
         nh_study: &nh_rows,
         steps: c.records,
         wall_time_s: c.wall_s,
@@ -726,6 +841,17 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
             pct(ag.frequency_error),
             pct(ag.peak_error),
             if ag.pass { "pass" } else { "FAIL" }
+        ));
+    }
+    for fr in &from_rows {
+        text.push_str(&format!(
+            "  from the GCHBM solution at μ = {:<6} time {} Hz  envelope spread {}  {}  f error {}  peak error {}\n",
+            fr.agreement.mu,
+            hz_list(&fr.agreement.time_hz),
+            pct(fr.envelope_spread),
+            if fr.stays { "stays" } else { "LEAVES" },
+            pct(fr.agreement.frequency_error),
+            pct(fr.agreement.peak_error),
         ));
     }
     text.push_str(&format!("wall time {:.0} s", c.wall_s));

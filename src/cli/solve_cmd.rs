@@ -170,7 +170,7 @@ struct WarmFile {
 }
 
 /// The predictor from a solve.json or a sweep point file.
-fn read_warm(path: &std::path::Path, s: &Settings) -> Result<Previous, Failure> {
+pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<Previous, Failure> {
     let bad = |m: String| Failure::bad_input(anyhow::anyhow!("{}: {m}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let w: WarmFile = serde_json::from_str(&text).map_err(|e| {
@@ -293,7 +293,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         format!("{why} (try --modes {})", ss.p - 1)
     } else if sol.converged && !ss.is_converged_and_resolved() {
         "converged, but not resolved by the AFT grid (raise --n-tau)".to_string()
-    } else if let Some(f) = ss.stability.as_ref().filter(|f| !f.stable) {
+    } else if let Some(f) = ss.stability.as_ref().filter(|f| ss.p == 1 && !f.stable) {
         format!(
             "converged to an unstable cycle (Floquet exponent {:.3e} 1/s): the brake does not settle on it",
             f.max_real
@@ -365,12 +365,30 @@ pub fn run(a: SolveArgs) -> CmdResult {
             println!("  plain harmonic balance from there: relative distance {d:.2e}");
         }
         if let Some(f) = &ss.stability {
-            println!(
-                "  Floquet (Hill{}): {} — largest non-trivial exponent {:.3e} 1/s",
-                f.basis_modes.map(|m| format!(", {m} modes")).unwrap_or_default(),
-                if f.stable { "stable" } else { "UNSTABLE" },
-                f.max_real
-            );
+            let modes = f.basis_modes.map(|m| format!(", {m} modes")).unwrap_or_default();
+            if ss.p == 1 {
+                println!(
+                    "  Floquet (Hill{modes}): {} — largest non-trivial exponent {:.3e} 1/s (trivial exponent {:.2e} 1/s from 0)",
+                    if f.stable { "stable" } else { "UNSTABLE" },
+                    f.max_real,
+                    f.trivial_error
+                );
+            } else {
+                // Reported, not acted on: see docs/method.md.
+                println!(
+                    "  torus Floquet (Hill{modes}): largest non-trivial exponent {:.3e} 1/s, the {} trivial ones within {:.2e} 1/s of 0{}",
+                    f.max_real,
+                    ss.p,
+                    f.trivial_error,
+                    if !f.accurate_to_the_bar() {
+                        " — not conclusive: Hill is not accurate to the growth bar here"
+                    } else if f.stable {
+                        " — stable"
+                    } else {
+                        " — UNSTABLE"
+                    }
+                );
+            }
         }
         if !ss.slow_flow.is_empty() {
             let two_pi = 2.0 * std::f64::consts::PI;
@@ -433,7 +451,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         )
         .map_err(Failure::io)?
         .to_vec();
-        if let Some(f) = &ss.stability {
+        if let Some(f) = ss.stability.as_ref().filter(|_| ss.p == 1) {
             files.extend(
                 squeal::report::steady_state::multiplier_figure(
                     f,

@@ -69,7 +69,8 @@ struct Point {
     energy_j: f64,
     /// Per fundamental, the largest first-harmonic amplitude over the dofs [m].
     fundamental_amplitudes: Vec<f64>,
-    /// Floquet stability (p = 1, when computed).
+    /// Floquet stability: of a cycle when computed, of a torus only where
+    /// Hill is accurate to the growth bar (`Floquet::reported_stability`).
     floquet_stable: Option<bool>,
     floquet_max_real: Option<f64>,
     selection: String,
@@ -186,7 +187,7 @@ pub fn run(a: SweepArgs) -> CmdResult {
                     j2: ss.solution.j2,
                     energy_j: ss.coefficients.mean_kinetic_energy(w, &model.mass),
                     fundamental_amplitudes: ss.coefficients.fundamental_amplitudes(),
-                    floquet_stable: ss.stability.as_ref().map(|f| f.stable),
+                    floquet_stable: ss.stability.as_ref().and_then(|f| f.reported_stability(ss.p)),
                     floquet_max_real: ss.stability.as_ref().map(|f| f.max_real),
                     selection: ss.selection.clone(),
                     diagnosis: ss

@@ -52,7 +52,7 @@ pub fn rejection(ss: &SteadyState, prev: &Previous) -> Option<String> {
             prev.unstable_modes, ss.unstable_modes
         ));
     }
-    if let Some(f) = ss.stability.as_ref().filter(|f| !f.stable) {
+    if let Some(f) = ss.stability.as_ref().filter(|f| ss.p == 1 && !f.stable) {
         return Some(format!(
             "the cycle became Floquet-unstable ({:.3e} 1/s)",
             f.max_real

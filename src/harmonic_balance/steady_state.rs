@@ -504,17 +504,23 @@ fn floquet_of(
         return None;
     }
     let c = full_coefficients(prob, &sol.z, &sol.omega);
-    floquet_of_cycle(sys, nh, &c, sol.omega[0])
+    floquet_of_solution(sys, nh, &c, &sol.omega)
 }
 
-/// Floquet exponents of the cycle with every dof's coefficients `c` and
-/// fundamental `omega`: Hill on every dof, or on the largest modal basis
-/// within [`MAX_HILL_SIZE`].
-fn floquet_of_cycle(sys: &SecondOrderSystem, nh: usize, c: &Coefficients, omega: f64) -> Option<Floquet> {
-    if hill_size(sys.dofs(), nh) <= MAX_HILL_SIZE {
+/// Floquet exponents of the cycle or torus with every dof's coefficients `c`
+/// and fundamentals `omega`: Hill on every dof, or on the largest modal
+/// basis within [`MAX_HILL_SIZE`].
+pub fn floquet_of_solution(
+    sys: &SecondOrderSystem,
+    nh: usize,
+    c: &Coefficients,
+    omega: &[f64],
+) -> Option<Floquet> {
+    let p = omega.len();
+    if hill_size(sys.dofs(), p, nh) <= MAX_HILL_SIZE {
         hill(sys, c, omega, nh).ok()
     } else {
-        let m = MAX_HILL_SIZE / hill_size(1, nh);
+        let m = MAX_HILL_SIZE / hill_size(1, p, nh);
         hill_modal(sys, c, omega, nh, m).ok()
     }
 }
@@ -769,7 +775,7 @@ pub fn solve_steady_state(
             r.history.len()
         ));
     }
-    let modes = if p == 1 && p_max > 1 {
+    let mut modes = if p == 1 && p_max > 1 {
         // The mode the chosen single cycle came from.
         let w = sol.omega[0];
         let j = (0..p_max)
@@ -791,7 +797,6 @@ pub fn solve_steady_state(
     };
     let mut ss = fin.run(prob, start, sol, progress)?;
     ss.amplitude = ac;
-    let mut modes = modes;
     if let Some((note, m2, torus)) = torus_from_cycle(&fin, &ss, &modes[0], progress)? {
         selection = note;
         modes.push(m2);
@@ -895,8 +900,10 @@ impl<'a> Finish<'a> {
             None
         };
         let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
-        let stability = if p == 1 && sol.converged {
-            floquet_of_cycle(&pr.sys, s.nh, &coefficients, sol.omega[0])
+        // Cycles and tori alike; a torus's verdict is reported, not acted on
+        // (on the brake Hill's accuracy, `trivial_error`, is tens of 1/s).
+        let stability = if sol.converged {
+            floquet_of_solution(&pr.sys, s.nh, &coefficients, &sol.omega)
         } else {
             None
         };
@@ -977,8 +984,14 @@ fn torus_from_cycle(
             ss.n_tau,
         )
     };
-    let mut prob = torus_problem()?;
+    // The problem goes to the finish with the converged torus; a later start
+    // ratio builds a new one only when the previous was handed over.
+    let mut spare = None;
     for ratio in TORUS_RATIOS {
+        let mut prob = match spare.take() {
+            Some(p) => p,
+            None => torus_problem()?,
+        };
         let Some(ts) =
             torus_start::from_floquet_mode(&*prob, &ss.coefficients, w1, fm, ratio, mode1.shape.clone())
         else {
@@ -993,19 +1006,20 @@ fn torus_from_cycle(
         let ac = settle_one_amplitude(&mut *prob, &ts.start, 1, &AmplitudeOptions::default());
         progress(&format!("  torus amplitude control: {}", ac.summary()));
         if !ac.converged {
+            spare = Some(prob);
             continue;
         }
         let sol = solve(&mut *prob, &ac.start, &gchbm_options(fin.s));
         if !sol.converged {
             progress(&format!("  torus GCHBM: {}", sol.diagnosis));
+            spare = Some(prob);
             continue;
         }
-        let fresh = torus_problem()?;
         let on_grid = Finish {
             n_tau: ss.n_tau,
             ..*fin
         };
-        let mut tor = on_grid.run(fresh, ac.start.clone(), sol, progress)?;
+        let mut tor = on_grid.run(prob, ac.start.clone(), sol, progress)?;
         if !tor.is_valid() {
             progress(&format!(
                 "  torus not accepted: {}",
@@ -1176,7 +1190,7 @@ pub fn solve_warm(
     // stable at the equilibrium), and the fundamentals need not be in
     // frequency order.
     let shapes: Vec<Vec<faer::c64>> = (0..p).map(|j| warm.coefficients.fundamental_shape(j)).collect();
-    let modes: Vec<StartMode> = shapes
+    let mut modes: Vec<StartMode> = shapes
         .iter()
         .zip(&omega)
         .map(|(sh, &w)| StartMode {
@@ -1202,7 +1216,6 @@ pub fn solve_warm(
         n_tau: warm.n_tau,
     };
     let mut ss = fin.run(prob, start, sol, progress)?;
-    let mut modes = modes;
     if let Some((note, m2, torus)) = torus_from_cycle(&fin, &ss, &modes[0], progress)? {
         ss = torus;
         ss.selection = note;

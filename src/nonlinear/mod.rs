@@ -97,6 +97,23 @@ impl NonlinearForces {
         &self.elements
     }
 
+    /// The (row, column) dof pairs where a tangent can be non-zero, sorted
+    /// and unique: an element couples only its own dofs, so a kernel that
+    /// accumulates tangents visits these pairs, not all n².
+    pub fn element_dof_pairs(&self) -> Vec<(usize, usize)> {
+        let mut pairs: Vec<(usize, usize)> = self
+            .elements
+            .iter()
+            .flat_map(|e| {
+                let d = e.dofs();
+                d.iter().flat_map(move |&r| d.iter().map(move |&c| (r, c)))
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        pairs
+    }
+
     /// Whether any element depends on velocity.
     pub fn uses_velocity(&self) -> bool {
         self.elements.iter().any(|e| e.uses_velocity())

@@ -81,7 +81,7 @@ pub fn multiplier_figure(f: &Floquet, omega: f64, stem: &Path) -> Result<[PathBu
         .exponents
         .iter()
         .enumerate()
-        .filter(|(i, _)| *i != f.trivial)
+        .filter(|(i, _)| !f.trivial.contains(i))
         .map(|(_, e)| rho(e))
         .unzip();
     panel.series.push(
@@ -90,9 +90,9 @@ pub fn multiplier_figure(f: &Floquet, omega: f64, stem: &Path) -> Result<[PathBu
             .style(LineStyle::Markers)
             .width(3),
     );
-    let t = rho(&f.exponents[f.trivial]);
+    let (tx, ty): (Vec<f64>, Vec<f64>) = f.trivial.iter().map(|&i| rho(&f.exponents[i])).unzip();
     panel.series.push(
-        Series::new(vec![t.0], vec![t.1])
+        Series::new(tx, ty)
             .label("trivial (phase)")
             .color(Color::Palette(1))
             .style(LineStyle::Markers)

@@ -1,6 +1,8 @@
 //! Stability of a periodic steady state (p = 1): its Floquet exponents, by
 //! Hill's method on the harmonic-balance linearization, and by the monodromy
-//! matrix of the variational equations as an independent check.
+//! matrix of the variational equations as an independent check; and of a
+//! quasi-periodic one (p ≥ 2, a torus) by the same Hill's method on the
+//! hyper-time harmonics.
 //!
 //! **Hill's method.** A perturbation q(t) = e^{st} Σ_k q_k e^{ikωt} of the
 //! cycle u*(t) obeys M q̈ + (D + C_t(t)) q̇ + (K + K_t(t)) q = 0, with the
@@ -18,37 +20,62 @@
 //! the cycle (the trivial multiplier 1); the cycle is stable when every other
 //! exponent has a negative real part.
 //!
+//! **Tori (p ≥ 2).** The same ansatz with q_k over k ∈ ℤᵖ, |k|₁ ≤ H, and
+//! ikω replaced by i k·Ω: the blocks are the harmonic set of eq. (14) with
+//! both signs, the tangents' coefficients K̂_j, Ĉ_j are taken at every
+//! difference j = k − l from samples on the Nτᵖ hyper-time grid, and the
+//! real basis is (1, cos k·τ, sin k·τ) over the half set. Each exponent then
+//! appears once per block, shifted by i k·Ω; the most centred eigenvector
+//! (|k̄| smallest, k̄ the vector centroid) is kept. A torus has p trivial
+//! exponents ≈ 0 (the phase shifts along each τⱼ); it is stable when every
+//! other exponent has a negative real part. There is no monodromy matrix to
+//! check against (the flow on a torus has no period): the check is the
+//! union of the single cycles' exponents on uncoupled oscillators
+//! (tests/floquet.rs) and time integration from the torus on the brake.
+//!
 //! **Monodromy.** The state and the fundamental matrix Φ of
 //! ẏ = A(t) y, A = [[0, I], [−M⁻¹(K + K_t), −M⁻¹(D + C_t)]] are integrated over
 //! one period with Dormand–Prince; the multipliers are the eigenvalues of
 //! Φ(T) and the exponents their logarithms over T.
 
+use std::collections::HashMap;
+
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
 use serde::Serialize;
 
-use crate::harmonic_balance::Coefficients;
+use crate::harmonic_balance::{harmonic_count, harmonic_set, Coefficients};
 use crate::time_integration::dopri5::{Dopri5, Dopri5Options, Rhs};
 use crate::time_integration::SecondOrderSystem;
 
 /// Floquet exponents and multipliers of a periodic solution.
 #[derive(Clone, Debug, Serialize)]
 pub struct Floquet {
-    /// The 2n exponents [1/s] (real part, imaginary part in (−ω/2, ω/2]).
+    /// The 2n exponents [1/s] (real part, imaginary part; for a cycle in
+    /// (−ω/2, ω/2], for a torus that of the most centred eigenvector).
     pub exponents: Vec<[f64; 2]>,
     /// |multiplier| = e^{Re s·T} of each exponent.
     pub multiplier_moduli: Vec<f64>,
-    /// Index of the trivial exponent (the one nearest 0).
-    pub trivial: usize,
+    /// T [s]: the period of the lowest fundamental, which the multipliers and
+    /// the growth bar refer to.
+    pub period: f64,
+    /// Indices of the p trivial exponents (the p nearest 0: the phase shift
+    /// along each τⱼ).
+    pub trivial: Vec<usize>,
     /// Largest real part among the non-trivial exponents [1/s].
     pub max_real: f64,
+    /// Largest |s| of the trivial exponents [1/s]: 0 for the exact
+    /// solution, so this is the computation's own accuracy estimate (tens of
+    /// 1/s on the brake, where contacts open: exponents nearer the stability
+    /// bar than this do not decide anything).
+    pub trivial_error: f64,
     pub stable: bool,
     /// Modes of the reduced basis ([`hill_modal`]); none for every dof.
     pub basis_modes: Option<usize>,
     /// Hill's growing perturbations (Re s > 0, trivial excluded), most
     /// unstable first, one of each complex pair (Im s > 0): where a torus
     /// would start ([`crate::harmonic_balance::torus_start`]). Empty from the
-    /// monodromy matrix.
+    /// monodromy matrix and for tori (p ≥ 2).
     #[serde(skip)]
     pub growing: Vec<FloquetMode>,
 }
@@ -78,16 +105,38 @@ impl Floquet {
         self.exponents
             .iter()
             .enumerate()
-            .filter(|(i, e)| *i != self.trivial && e[0] * period > GROWTH_PER_PERIOD)
+            .filter(|(i, e)| !self.trivial.contains(i) && e[0] * period > GROWTH_PER_PERIOD)
             .count()
     }
+
+    /// Whether the trivial exponents lie within the growth bar of 0
+    /// ([`GROWTH_PER_PERIOD`] per period of the lowest fundamental), i.e.
+    /// whether the computation is accurate enough for its verdict to decide
+    /// (true on smooth models, false on the brake and the two-mode model,
+    /// where contacts open).
+    pub fn accurate_to_the_bar(&self) -> bool {
+        accurate_to_the_bar(self.trivial_error, self.period)
+    }
+
+    /// The verdict as reported for a solution with p fundamentals: a cycle's
+    /// always (the mode selection acts on it), a torus's only where
+    /// [`Self::accurate_to_the_bar`].
+    pub fn reported_stability(&self, p: usize) -> Option<bool> {
+        (p == 1 || self.accurate_to_the_bar()).then_some(self.stable)
+    }
+}
+
+/// [`Floquet::accurate_to_the_bar`] from the stored fields (`trivial_error`
+/// [1/s], `period` [s]), for readers of the JSON.
+pub fn accurate_to_the_bar(trivial_error: f64, period: f64) -> bool {
+    trivial_error * period <= GROWTH_PER_PERIOD
 }
 
 /// Why the stability could not be computed.
 #[derive(Debug, thiserror::Error)]
 pub enum FloquetError {
-    #[error("Floquet analysis is for periodic solutions (p = 1), not p = {0}")]
-    NotPeriodic(usize),
+    #[error("{0} frequencies given for coefficients of p = {1}")]
+    FrequencyCount(usize, usize),
     #[error("the eigensolver did not converge")]
     Eigen,
     #[error("the mass matrix is singular")]
@@ -96,9 +145,10 @@ pub enum FloquetError {
     Integration(String),
 }
 
-/// Size of the complex eigenproblem of [`hill`]: 2(2h + 1)n.
-pub fn hill_size(n: usize, h: usize) -> usize {
-    2 * (2 * h + 1) * n
+/// Size of the eigenproblem of [`hill`] for p fundamentals: 2(2N_c + 1)n
+/// (N_c of eq. 14; 2(2h + 1)n for a cycle).
+pub fn hill_size(n: usize, p: usize, h: usize) -> usize {
+    2 * (2 * harmonic_count(p, h) + 1) * n
 }
 
 /// M⁻¹ (dense; M is small or the analysis is dense anyway).
@@ -111,89 +161,116 @@ fn inverse(m: &Mat<f64>) -> Result<Mat<f64>, FloquetError> {
     }
 }
 
-/// Exponents in the strip −ω/2 < Im ≤ ω/2, with the stability verdict.
-fn verdict(mut s: Vec<c64>, omega: f64) -> Floquet {
-    for x in s.iter_mut() {
-        let shift = (x.im / omega).round();
-        x.im -= shift * omega;
+/// The stability verdict on 2n exponents of a solution with fundamentals
+/// `omega`: the p nearest 0 are trivial; a cycle's exponents are folded into
+/// the strip −ω/2 < Im ≤ ω/2.
+fn verdict(mut s: Vec<c64>, omega: &[f64]) -> Floquet {
+    if let [w] = omega {
+        for x in s.iter_mut() {
+            let shift = (x.im / w).round();
+            x.im -= shift * w;
+        }
     }
-    let trivial = (0..s.len())
-        .min_by(|&a, &b| s[a].norm().total_cmp(&s[b].norm()))
-        .unwrap_or(0);
+    let mut by_size: Vec<usize> = (0..s.len()).collect();
+    by_size.sort_by(|&a, &b| s[a].norm().total_cmp(&s[b].norm()));
+    let trivial: Vec<usize> = by_size.into_iter().take(omega.len()).collect();
     let max_real = s
         .iter()
         .enumerate()
-        .filter(|(i, _)| *i != trivial)
+        .filter(|(i, _)| !trivial.contains(i))
         .map(|(_, x)| x.re)
         .fold(f64::NEG_INFINITY, f64::max);
-    let period = 2.0 * std::f64::consts::PI / omega;
+    let trivial_error = trivial.iter().map(|&i| s[i].norm()).fold(0.0, f64::max);
+    let w_min = omega.iter().copied().fold(f64::INFINITY, f64::min);
+    let period = 2.0 * std::f64::consts::PI / w_min;
     let stable = max_real * period <= GROWTH_PER_PERIOD;
     Floquet {
         exponents: s.iter().map(|x| [x.re, x.im]).collect(),
         multiplier_moduli: s.iter().map(|x| (x.re * period).exp()).collect(),
+        period,
         trivial,
         max_real,
+        trivial_error,
         stable,
         basis_modes: None,
         growing: Vec::new(),
     }
 }
 
-/// (u, v) at the phases τ_m = 2πm/nτ of a cycle with fundamental ω.
-fn sample_cycle(c: &Coefficients, omega: f64, n_tau: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
+/// The hyper-time phases τ of the nτᵖ grid points (τⱼ = 2π mⱼ/nτ) and
+/// (u, v) there, for coefficients with fundamentals `omega` (velocities by
+/// ∂/∂t = Σⱼ ωⱼ ∂/∂τⱼ).
+fn sample_torus(c: &Coefficients, omega: &[f64], n_tau: usize) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     let n = c.dofs();
-    (0..n_tau)
-        .map(|m| {
-            let tau = 2.0 * std::f64::consts::PI * m as f64 / n_tau as f64;
+    let p = omega.len();
+    let total = n_tau.pow(p as u32);
+    (0..total)
+        .map(|idx| {
+            let mut rest = idx;
+            let tau: Vec<f64> = (0..p)
+                .map(|_| {
+                    let m = rest % n_tau;
+                    rest /= n_tau;
+                    2.0 * std::f64::consts::PI * m as f64 / n_tau as f64
+                })
+                .collect();
             let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
             for (r, k) in c.k.iter().enumerate() {
-                let kk = k[0] as f64;
-                let (sn, cs) = (kk * tau).sin_cos();
+                let phase: f64 = k.iter().zip(&tau).map(|(&kj, t)| kj as f64 * t).sum();
+                let rate: f64 = k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
+                let (sn, cs) = phase.sin_cos();
                 for d in 0..n {
                     u[d] += c.cos[r][d] * cs + c.sin[r][d] * sn;
-                    v[d] += omega * kk * (-c.cos[r][d] * sn + c.sin[r][d] * cs);
+                    v[d] += rate * (-c.cos[r][d] * sn + c.sin[r][d] * cs);
                 }
             }
-            (u, v)
+            (tau, u, v)
         })
         .collect()
 }
 
-/// Floquet exponents of the cycle with coefficients `c` (every dof, p = 1)
-/// and fundamental `omega` [rad/s] by Hill's method with `h` harmonics. The
-/// tangents are sampled at ≥ 1024 phases: where a contact opens they jump, and
-/// a coarse sampling aliases (on the Hoffmann cycle 128 samples moved the
-/// trivial exponent to −1 ± 1.07i, 1024 to 0.16).
+/// Floquet exponents of the steady state with coefficients `c` (every dof)
+/// and fundamentals `omega` [rad/s] (one for a cycle, p for a torus) by
+/// Hill's method on the harmonics |k|₁ ≤ `h`. The tangents are sampled on a
+/// fine grid ([`tangent_grid`]): where a contact opens they jump, and a coarse
+/// sampling aliases (on the Hoffmann cycle 128 samples moved the trivial
+/// exponent to −1 ± 1.07i, 1024 to 0.16).
 pub fn hill(
     sys: &SecondOrderSystem,
     c: &Coefficients,
-    omega: f64,
+    omega: &[f64],
     h: usize,
 ) -> Result<Floquet, FloquetError> {
     hill_in_basis(sys, c, omega, h, None)
 }
 
 /// [`hill`] on the perturbations q = Φη in the span of the `m` lowest
-/// undamped modes of (K + K̄_t, M), K̄_t the cycle's mean tangent
-/// (symmetrized): a (2(2h + 1)m)² eigenproblem instead of (2(2h + 1)n)²,
-/// for models too large for the full one (the 158-dof brake). Exponents of
-/// modes far above the basis are missing; those of the squeal modes converge
-/// as m grows (see docs/method.md).
+/// undamped modes of (K + K̄_t, M), K̄_t the solution's mean tangent
+/// (symmetrized): a [`hill_size`]`(m, p, h)`² eigenproblem instead of
+/// [`hill_size`]`(n, p, h)`², for models too large for the full one (the
+/// 158-dof brake). Exponents of modes far above the basis are missing; those
+/// of the squeal modes converge as m grows (see docs/method.md).
 pub fn hill_modal(
     sys: &SecondOrderSystem,
     c: &Coefficients,
-    omega: f64,
+    omega: &[f64],
     h: usize,
     m: usize,
 ) -> Result<Floquet, FloquetError> {
     let n = sys.dofs();
     let m = m.min(n);
-    // Mean tangent over the cycle.
-    let samples = sample_cycle(c, omega, 256);
+    check_frequencies(c, omega)?;
+    // Mean tangent over the cycle or torus (256 samples for a cycle).
+    let n_mean = match omega.len() {
+        1 => 256,
+        2 => 32,
+        _ => 8,
+    };
+    let samples = sample_torus(c, omega, n_mean);
     let mut kbar = Mat::<f64>::zeros(n, n);
     let (mut f, mut kt) = (vec![0.0; n], Mat::<f64>::zeros(n, n));
     let mut ws = sys.fnl.workspace();
-    for (u, v) in &samples {
+    for (_, u, v) in &samples {
         sys.fnl.tangent(u, v, &mut f, &mut kt, None, &mut ws);
         kbar += &kt;
     }
@@ -220,10 +297,32 @@ pub fn hill_modal(
     Ok(f)
 }
 
+fn check_frequencies(c: &Coefficients, omega: &[f64]) -> Result<(), FloquetError> {
+    let p = c.k.first().map_or(omega.len(), Vec::len);
+    if p != omega.len() || p == 0 {
+        return Err(FloquetError::FrequencyCount(omega.len(), p));
+    }
+    Ok(())
+}
+
+/// Points per τⱼ of the grid the tangents are sampled on: ≥ 1024 for a
+/// cycle; for a torus the finest power of two within 2¹⁴ samples (128² for
+/// p = 2), never below 4(h + 1).
+pub fn tangent_grid(p: usize, h: usize) -> usize {
+    if p == 1 {
+        return (8 * h + 8).next_power_of_two().max(1024);
+    }
+    let mut n = 2usize;
+    while (2 * n).pow(p as u32) <= 1 << 14 {
+        n *= 2;
+    }
+    n.max((4 * h + 4).next_power_of_two())
+}
+
 fn hill_in_basis(
     sys: &SecondOrderSystem,
     c: &Coefficients,
-    omega: f64,
+    omega: &[f64],
     h: usize,
     basis: Option<&Mat<f64>>,
 ) -> Result<Floquet, FloquetError> {
@@ -232,17 +331,31 @@ fn hill_in_basis(
     })
 }
 
+/// The Hill blocks: the half set of eq. (14) (k = 0 first) with both signs.
+/// Block 0 is k = 0; blocks 2r − 1 and 2r are +k_r and −k_r, which in the
+/// real basis are the cos and sin blocks of k_r.
+fn hill_blocks(half: &[Vec<i32>]) -> Vec<Vec<i64>> {
+    let p = half.first().map_or(0, Vec::len);
+    (0..2 * half.len() - 1)
+        .map(|b| {
+            if b == 0 {
+                return vec![0; p];
+            }
+            let sign = if b % 2 == 1 { 1 } else { -1 };
+            half[b.div_ceil(2)].iter().map(|&x| sign * x as i64).collect()
+        })
+        .collect()
+}
+
 fn hill_in_basis_untimed(
     sys: &SecondOrderSystem,
     c: &Coefficients,
-    omega: f64,
+    omega: &[f64],
     h: usize,
     basis: Option<&Mat<f64>>,
 ) -> Result<Floquet, FloquetError> {
-    let p = c.k.first().map_or(1, Vec::len);
-    if p != 1 {
-        return Err(FloquetError::NotPeriodic(p));
-    }
+    check_frequencies(c, omega)?;
+    let p = omega.len();
     let n = sys.dofs();
     let identity;
     let phi = match basis {
@@ -253,39 +366,59 @@ fn hill_in_basis_untimed(
         }
     };
     let m = phi.ncols();
-    let n_tau = (8 * h + 8).next_power_of_two().max(1024);
-    let samples = sample_cycle(c, omega, n_tau);
-    // Fourier coefficients of the tangents on the nonlinear dofs, j = −2h … 2h.
-    let dofs = sys.nonlinear_dofs().to_vec();
-    let q = dofs.len();
-    let nj = 4 * h + 1;
-    let mut kh = vec![Mat::<c64>::zeros(q, q); nj];
-    let mut ch = vec![Mat::<c64>::zeros(q, q); nj];
-    // The tangents are non-zero only between dofs of one element: accumulate
-    // those pairs (positions in `dofs`), not all q² (q = every dof of a
-    // model whose dofs all carry contacts).
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for e in sys.fnl.elements() {
-        let pos: Vec<usize> = e
-            .dofs()
-            .iter()
-            .filter_map(|d| dofs.iter().position(|x| x == d))
-            .collect();
-        for &a in &pos {
-            for &b in &pos {
-                pairs.push((a, b));
-            }
+    let half = harmonic_set(p, h);
+    let nr = half.len();
+    let blocks = hill_blocks(&half);
+    let nb = blocks.len();
+    // k·Ω of each block.
+    let rate: Vec<f64> = blocks
+        .iter()
+        .map(|k| k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum())
+        .collect();
+    // The differences j = k − l of the blocks, each once, and which one
+    // each (k, l) is.
+    let mut diffs: Vec<Vec<i64>> = Vec::new();
+    let mut lookup: HashMap<Vec<i64>, usize> = HashMap::new();
+    let mut diff_of = vec![0usize; nb * nb];
+    for bk in 0..nb {
+        for bl in 0..nb {
+            let d: Vec<i64> = blocks[bk].iter().zip(&blocks[bl]).map(|(a, b)| a - b).collect();
+            let id = match lookup.get(&d) {
+                Some(&i) => i,
+                None => {
+                    lookup.insert(d.clone(), diffs.len());
+                    diffs.push(d);
+                    diffs.len() - 1
+                }
+            };
+            diff_of[bk * nb + bl] = id;
         }
     }
-    pairs.sort_unstable();
-    pairs.dedup();
+    let samples = sample_torus(c, omega, tangent_grid(p, h));
+    let total = samples.len() as f64;
+    // Fourier coefficients of the tangents on the nonlinear dofs at the
+    // differences j.
+    let dofs = sys.nonlinear_dofs().to_vec();
+    let q = dofs.len();
+    let mut kh = vec![Mat::<c64>::zeros(q, q); diffs.len()];
+    let mut ch = vec![Mat::<c64>::zeros(q, q); diffs.len()];
+    // The tangents are non-zero only between dofs of one element: accumulate
+    // those pairs (as positions in `dofs`), not all q² (q = every dof of a
+    // model whose dofs all carry contacts).
+    let position = |d: usize| dofs.iter().position(|&x| x == d);
+    let pairs: Vec<(usize, usize)> = sys
+        .fnl
+        .element_dof_pairs()
+        .into_iter()
+        .filter_map(|(r, c)| Some((position(r)?, position(c)?)))
+        .collect();
     let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
     let mut ws = sys.fnl.workspace();
-    for (s_i, (u, v)) in samples.iter().enumerate() {
+    for (tau, u, v) in &samples {
         sys.fnl.tangent(u, v, &mut f, &mut kt, Some(&mut ct), &mut ws);
-        let tau = 2.0 * std::f64::consts::PI * s_i as f64 / n_tau as f64;
-        for (ji, j) in (-(2 * h as i64)..=2 * h as i64).enumerate() {
-            let e = c64::new((j as f64 * tau).cos(), -(j as f64 * tau).sin()) / n_tau as f64;
+        for (ji, j) in diffs.iter().enumerate() {
+            let phase: f64 = j.iter().zip(tau).map(|(&a, t)| a as f64 * t).sum();
+            let e = c64::new(phase.cos(), -phase.sin()) / total;
             for &(a, b) in &pairs {
                 let (da, db) = (dofs[a], dofs[b]);
                 kh[ji][(a, b)] += e * kt[(da, db)];
@@ -299,37 +432,36 @@ fn hill_in_basis_untimed(
     let phi_nl = Mat::from_fn(q, m, |a, b| c64::new(phi[(dofs[a], b)], 0.0));
     let khr: Vec<Mat<c64>> = kh.iter().map(|x| phi_nl.transpose() * x * &phi_nl).collect();
     let chr: Vec<Mat<c64>> = ch.iter().map(|x| phi_nl.transpose() * x * &phi_nl).collect();
-    let nb = 2 * h + 1;
     let big = nb * m;
     let minv = inverse(&mr)?;
     // M0 and M1 of the quadratic s²M2 + sM1 + M0, M2 = blockdiag(M).
     let mut m0 = Mat::<c64>::zeros(big, big);
     let mut m1 = Mat::<c64>::zeros(big, big);
     for bk in 0..nb {
-        let k = bk as f64 - h as f64;
-        let ik = c64::new(0.0, k * omega);
+        let w = rate[bk];
+        let iw = c64::new(0.0, w);
         for a in 0..m {
             for b in 0..m {
                 let (mm, dd, kk) = (mr[(a, b)], dr[(a, b)], kr[(a, b)]);
-                m0[(bk * m + a, bk * m + b)] += c64::new(kk - k * k * omega * omega * mm, k * omega * dd);
-                m1[(bk * m + a, bk * m + b)] += ik * (2.0 * mm) + dd;
+                m0[(bk * m + a, bk * m + b)] += c64::new(kk - w * w * mm, w * dd);
+                m1[(bk * m + a, bk * m + b)] += iw * (2.0 * mm) + dd;
             }
         }
         for bl in 0..nb {
-            let l = bl as f64 - h as f64;
-            let ji = (bk as i64 - bl as i64 + 2 * h as i64) as usize;
+            let ji = diff_of[bk * nb + bl];
+            let il = c64::new(0.0, rate[bl]);
             for a in 0..m {
                 for b in 0..m {
                     let (kc, cc) = (khr[ji][(a, b)], chr[ji][(a, b)]);
-                    m0[(bk * m + a, bl * m + b)] += kc + cc * c64::new(0.0, l * omega);
+                    m0[(bk * m + a, bl * m + b)] += kc + cc * il;
                     m1[(bk * m + a, bl * m + b)] += cc;
                 }
             }
         }
     }
-    // The same pencil in the real basis (1, cos kωt, sin kωt), where it is
+    // The same pencil in the real basis (1, cos k·τ, sin k·τ), where it is
     // real: a real eigenproblem costs about a quarter of the complex one.
-    let (m0, m1) = (to_real_basis(&m0, h, m), to_real_basis(&m1, h, m));
+    let (m0, m1) = (to_real_basis(&m0, nr, m), to_real_basis(&m1, nr, m));
     // First-order form [[0, I], [−M2⁻¹M0, −M2⁻¹M1]].
     let mut a = Mat::<f64>::zeros(2 * big, 2 * big);
     for i in 0..big {
@@ -353,42 +485,44 @@ fn hill_in_basis_untimed(
     }
     let eig = faer::linalg::solvers::Eigen::new_from_real(a.as_ref()).map_err(|_| FloquetError::Eigen)?;
     let (s, u) = (eig.S().column_vector(), eig.U());
+    let i = c64::new(0.0, 1.0);
     let mut scored: Vec<(f64, usize)> = (0..2 * big)
         .map(|e| {
             // Harmonic k's energy in the exponential basis: with real-basis
-            // blocks a_k (cos) and b_k (sin), q_{±k} = (a_k ∓ i b_k)/2.
-            let (mut w, mut wk) = (0.0, 0.0);
-            for k in 0..=h {
-                let (ep, em) = if k == 0 {
-                    ((0..m).map(|d| u[(d, e)].norm_sqr()).sum::<f64>(), 0.0)
-                } else {
-                    let (ba, bb) = ((2 * k - 1) * m, 2 * k * m);
-                    let i = c64::new(0.0, 1.0);
-                    let mut ep = 0.0;
-                    let mut em = 0.0;
-                    for d in 0..m {
-                        let (av, bv) = (u[(ba + d, e)], u[(bb + d, e)]);
-                        ep += ((av - i * bv) * 0.5).norm_sqr();
-                        em += ((av + i * bv) * 0.5).norm_sqr();
-                    }
-                    (ep, em)
-                };
+            // blocks a_k (cos) and b_k (sin), q_{±k} = (a_k ∓ i b_k)/2; the
+            // centroid k̄ = Σ k (‖q_k‖² − ‖q_{−k}‖²) / Σ ‖q‖².
+            let mut w: f64 = (0..m).map(|d| u[(d, e)].norm_sqr()).sum();
+            let mut wk = vec![0.0; p];
+            for (r, k) in half.iter().enumerate().skip(1) {
+                let (ba, bb) = ((2 * r - 1) * m, 2 * r * m);
+                let (mut ep, mut em) = (0.0, 0.0);
+                for d in 0..m {
+                    let (av, bv) = (u[(ba + d, e)], u[(bb + d, e)]);
+                    ep += ((av - i * bv) * 0.5).norm_sqr();
+                    em += ((av + i * bv) * 0.5).norm_sqr();
+                }
                 w += ep + em;
-                wk += k as f64 * (ep - em);
+                for (x, &kj) in wk.iter_mut().zip(k) {
+                    *x += kj as f64 * (ep - em);
+                }
             }
-            ((wk / w.max(f64::MIN_POSITIVE)).abs(), e)
+            let centroid = wk.iter().map(|x| x * x).sum::<f64>().sqrt();
+            (centroid / w.max(f64::MIN_POSITIVE), e)
         })
         .collect();
     scored.sort_by(|x, y| x.0.total_cmp(&y.0));
     let chosen: Vec<usize> = scored.iter().take(2 * m).map(|x| x.1).collect();
     let mut f = verdict(chosen.iter().map(|&e| s[e]).collect(), omega);
-    // The growing perturbations in every dof: q_0 = a_0, q_{±k} = (a_k ∓ i b_k)/2
-    // of the real-basis eigenvector, mapped through the basis.
-    let i = c64::new(0.0, 1.0);
+    if p != 1 {
+        return Ok(f);
+    }
+    // A cycle's growing perturbations in every dof: q_0 = a_0,
+    // q_{±k} = (a_k ∓ i b_k)/2 of the real-basis eigenvector, mapped through
+    // the basis (for p = 1, half[k] = (k)).
     let to_dofs =
         |x: &[c64]| -> Vec<c64> { (0..n).map(|d| (0..m).map(|b| x[b] * phi[(d, b)]).sum()).collect() };
     for (ci, &e) in chosen.iter().enumerate() {
-        if ci == f.trivial || s[e].re <= 0.0 || s[e].im <= 0.0 {
+        if f.trivial.contains(&ci) || s[e].re <= 0.0 || s[e].im <= 0.0 {
             continue;
         }
         let col = |off: usize| -> Vec<c64> { (0..m).map(|d| u[(off + d, e)]).collect() };
@@ -410,30 +544,29 @@ fn hill_in_basis_untimed(
     Ok(f)
 }
 
-/// W⁻¹ X W for a Hill matrix X in the exponential basis (blocks k = −h…h of
-/// size m): the same operator on the real basis (1, cos kτ, sin kτ), blocks
-/// ordered a₀, a₁, b₁, …, a_h, b_h. With q_{±k} = (a_k ∓ i b_k)/2 (the
-/// columns, W) and a_k = q_k + q_{−k}, b_k = i(q_k − q_{−k}) (the rows, W⁻¹).
-/// X maps real functions to real ones, so the result is real; what is left of
-/// its imaginary part is rounding.
-fn to_real_basis(x: &Mat<c64>, h: usize, m: usize) -> Mat<f64> {
-    let nb = 2 * h + 1;
-    let big = nb * m;
+/// W⁻¹ X W for a Hill matrix X in the exponential basis (blocks of size m
+/// ordered as [`hill_blocks`]: k = 0, then +k_r, −k_r for r = 1 … nr − 1):
+/// the same operator on the real basis (1, cos k·τ, sin k·τ), blocks ordered
+/// a₀, a₁, b₁, … (at the positions of +k_r and −k_r). With
+/// q_{±k} = (a_k ∓ i b_k)/2 (the columns, W) and a_k = q_k + q_{−k},
+/// b_k = i(q_k − q_{−k}) (the rows, W⁻¹). X maps real functions to real
+/// ones, so the result is real; what is left of its imaginary part is
+/// rounding.
+fn to_real_basis(x: &Mat<c64>, nr: usize, m: usize) -> Mat<f64> {
+    let big = (2 * nr - 1) * m;
     let i = c64::new(0.0, 1.0);
-    // Exponential block of harmonic k (−h ≤ k ≤ h).
-    let eb = |k: i64| ((k + h as i64) as usize) * m;
     // Columns: Y = X W.
     let mut y = Mat::<c64>::zeros(big, big);
     for r in 0..big {
         for d in 0..m {
-            y[(r, d)] = x[(r, eb(0) + d)];
+            y[(r, d)] = x[(r, d)];
         }
-        for k in 1..=h as i64 {
-            let (rb, sb) = ((2 * k as usize - 1) * m, 2 * k as usize * m);
+        for k in 1..nr {
+            let (pb, mb) = ((2 * k - 1) * m, 2 * k * m);
             for d in 0..m {
-                let (p, q) = (x[(r, eb(k) + d)], x[(r, eb(-k) + d)]);
-                y[(r, rb + d)] = (p + q) * 0.5;
-                y[(r, sb + d)] = (q - p) * (i * 0.5);
+                let (p, q) = (x[(r, pb + d)], x[(r, mb + d)]);
+                y[(r, pb + d)] = (p + q) * 0.5;
+                y[(r, mb + d)] = (q - p) * (i * 0.5);
             }
         }
     }
@@ -441,14 +574,14 @@ fn to_real_basis(x: &Mat<c64>, h: usize, m: usize) -> Mat<f64> {
     let mut out = Mat::<f64>::zeros(big, big);
     for c in 0..big {
         for d in 0..m {
-            out[(d, c)] = y[(eb(0) + d, c)].re;
+            out[(d, c)] = y[(d, c)].re;
         }
-        for k in 1..=h as i64 {
-            let (rb, sb) = ((2 * k as usize - 1) * m, 2 * k as usize * m);
+        for k in 1..nr {
+            let (pb, mb) = ((2 * k - 1) * m, 2 * k * m);
             for d in 0..m {
-                let (p, q) = (y[(eb(k) + d, c)], y[(eb(-k) + d, c)]);
-                out[(rb + d, c)] = (p + q).re;
-                out[(sb + d, c)] = (i * (p - q)).re;
+                let (p, q) = (y[(pb + d, c)], y[(mb + d, c)]);
+                out[(pb + d, c)] = (p + q).re;
+                out[(mb + d, c)] = (i * (p - q)).re;
             }
         }
     }
@@ -559,5 +692,5 @@ pub fn monodromy(
         .iter()
         .map(|m| c64::new(m.norm().ln() / period, m.arg() / period))
         .collect();
-    Ok(verdict(s, omega))
+    Ok(verdict(s, &[omega]))
 }

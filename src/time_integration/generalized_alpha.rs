@@ -56,6 +56,10 @@ pub struct GeneralizedAlpha {
     s0: Mat<f64>,
     /// (row, column) pairs where a nonlinear element can have a tangent.
     pairs: Vec<(usize, usize)>,
+    /// Newton-matrix coefficients of the damping and stiffness terms,
+    /// (1 − α_f) γ / (β h) and 1 − α_f (fixed with the step).
+    c_d: f64,
+    c_k: f64,
 }
 
 impl GeneralizedAlpha {
@@ -85,19 +89,7 @@ impl GeneralizedAlpha {
         let s0 = Mat::from_fn(n, n, |i, j| {
             c_m * sys.m[(i, j)] + c_d * sys.d[(i, j)] + c_k * sys.k[(i, j)]
         });
-        let mut pairs: Vec<(usize, usize)> = sys
-            .fnl
-            .elements()
-            .iter()
-            .flat_map(|e| {
-                let d = e.dofs().to_vec();
-                d.iter()
-                    .flat_map(|&r| d.iter().map(move |&c| (r, c)))
-                    .collect::<Vec<_>>()
-            })
-            .collect();
-        pairs.sort_unstable();
-        pairs.dedup();
+        let pairs = sys.fnl.element_dof_pairs();
         GeneralizedAlpha {
             opt,
             am,
@@ -116,6 +108,8 @@ impl GeneralizedAlpha {
             ct: Mat::zeros(n, n),
             s0,
             pairs,
+            c_d,
+            c_k,
         }
     }
 
@@ -138,7 +132,7 @@ impl GeneralizedAlpha {
         let mut fnl = vec![0.0; n];
         let mut refreshed = false;
         let mut prev_norm = f64::INFINITY;
-        let (c_d, c_k) = ((1.0 - af) * gamma / (beta * h), 1.0 - af);
+        let (c_d, c_k) = (self.c_d, self.c_k);
         for it in 0..self.opt.max_newton {
             for i in 0..n {
                 a1[i] = (x[i] - self.u[i] - h * self.v[i]) / (beta * h * h) - (0.5 / beta - 1.0) * self.a[i];
@@ -155,9 +149,10 @@ impl GeneralizedAlpha {
             }
             // R = M a_m + D v_f + K u_f + F_nl − F_out, the products by faer's
             // mat-vec (a scalar loop over (i, j) was half of the step's time).
-            // Sequential: the integrations of `squeal run` share the cores
-            // with each other and with GCHBM, and a parallel product or LU of
-            // this size costs more in synchronization than it saves.
+            // The products are sequential: a parallel product of this size
+            // costs more in synchronization than it saves. (The LU below
+            // follows faer's global parallelism; `squeal run` sets it to
+            // sequential while its integrations share the cores.)
             let amv = Col::<f64>::from_fn(n, |j| (1.0 - am) * a1[j] + am * self.a[j]);
             let (vfc, ufc) = (
                 Col::<f64>::from_fn(n, |j| vf[j]),

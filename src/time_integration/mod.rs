@@ -12,5 +12,5 @@ pub mod system;
 
 pub use dopri5::IntegrationError;
 pub use run::{integrate, Method, Run, RunOptions, State};
-pub use start::{perturbed_start, Start};
+pub use start::{on_steady_state, perturbed_start, Start};
 pub use system::SecondOrderSystem;

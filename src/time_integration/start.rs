@@ -1,6 +1,8 @@
 //! The start of a time integration (SPEC §5): the static equilibrium at μ plus a
-//! small perturbation along the unstable CEA modes.
+//! small perturbation along the unstable CEA modes; or a steady state's own
+//! state, to test by integration whether the brake stays on it.
 
+use crate::harmonic_balance::Coefficients;
 use crate::model::Model;
 use crate::stability::FirstOrder;
 use crate::statics::{solve_static, StaticOptions};
@@ -60,4 +62,26 @@ pub fn perturbed_start(model: &Model, mu: f64, amplitude: Option<f64>) -> Result
         v0,
         amplitude: amp,
     })
+}
+
+/// `start` moved onto a steady state: the state at t = 0 of the coefficients
+/// `c` (every dof, absolute displacements) with fundamentals `omega`
+/// [rad/s], u(0) = Σ_k a_k and u̇(0) = Σ_k (k·Ω) b_k. Integrating from there
+/// asks whether the brake stays on that cycle or torus: a torus has no
+/// monodromy matrix, so this is its stability check by time integration.
+/// The static state and the perturbed modes' frequencies are kept (they set
+/// the integrator's reference scales).
+pub fn on_steady_state(mut start: Start, c: &Coefficients, omega: &[f64]) -> Start {
+    let n = start.u0.len();
+    let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
+    for (r, k) in c.k.iter().enumerate() {
+        let rate: f64 = k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
+        for d in 0..n.min(c.dofs()) {
+            u[d] += c.cos[r][d];
+            v[d] += rate * c.sin[r][d];
+        }
+    }
+    start.u0 = u;
+    start.v0 = v;
+    start
 }
