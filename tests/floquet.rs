@@ -267,3 +267,51 @@ fn torus_exponents_are_the_union_of_its_uncoupled_cycles() {
         torus.trivial_error
     );
 }
+
+/// Hill on a torus of coupled modes: the two-mode model's torus at μ = 0.2
+/// (its contacts couple the fundamentals, so the tangents have mixed
+/// harmonics such as (1, −1)). On a complete modal basis the modal problem
+/// gives the full one's exponents; the solve's own report is the full one.
+#[test]
+fn torus_hill_on_a_complete_modal_basis_is_the_full_one() {
+    use squeal::stability::floquet::hill_modal;
+    let model = squeal::model::examples::two_mode();
+    let mu = 0.2;
+    let s = Settings {
+        nh: 5,
+        condense: squeal::harmonic_balance::steady_state::Condensation::Gaps,
+        ..Default::default()
+    };
+    let ss = solve_steady_state(&model, mu, &s, &mut |_| {}).unwrap();
+    assert!(ss.is_valid() && ss.p == 2, "{}", ss.solution.diagnosis);
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let w = &ss.solution.omega;
+    let full = hill(&sys, &ss.coefficients, w, 5).unwrap();
+    let modal = hill_modal(&sys, &ss.coefficients, w, 5, 7).unwrap();
+    show("torus full", &full);
+    show("torus modal 7", &modal);
+    assert_eq!((full.exponents.len(), full.trivial.len()), (14, 2));
+    // One exponent per family on both (before the family test the modal
+    // problem kept two copies of the −0.415 1/s family and lost the
+    // −0.452 1/s one). Which copy s + i k·Ω represents a family can differ
+    // (−1.4534 1/s at 904.7 rad/s on one, at 904.7 + ω₂ on the other), so
+    // the real parts are compared; copies differ in them by the truncation.
+    let re = |f: &Floquet| {
+        let mut r: Vec<f64> = f.exponents.iter().map(|e| e[0]).collect();
+        r.sort_by(f64::total_cmp);
+        r
+    };
+    for (a, b) in re(&full).iter().zip(re(&modal)) {
+        assert!(
+            (a - b).abs() < 1e-3,
+            "real parts {:?} vs {:?}",
+            re(&full),
+            re(&modal)
+        );
+    }
+    let reported = ss
+        .stability
+        .as_ref()
+        .expect("the solve reports the torus's exponents");
+    assert!(distance(&full, reported) < 1e-9 * w[0]);
+}

@@ -114,14 +114,15 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
         assert!(a["unmatched_time_hz"].as_array().unwrap().is_empty(), "{a}");
         assert!(a["peak_error"].as_f64().unwrap().is_finite(), "{a}");
     }
-    // Each case integrated again from its own solution: the same
-    // fundamentals (it starts on them), and a verdict.
+    // Each case integrated again from its own solution: the two-mode
+    // model's tori are stable (envelope spreads 0.1–0.9 %, no new line), so
+    // the integration stays on each, with the same fundamentals.
     let from = s["from_gchbm"].as_array().unwrap();
     assert_eq!(from.len(), 3);
     for f in from {
         assert!(f["frequency_error"].as_f64().unwrap() < 0.01, "{f}");
-        assert!(f["envelope_spread"].as_f64().unwrap().is_finite(), "{f}");
-        assert!(f["stays"].is_boolean(), "{f}");
+        assert!(f["envelope_spread"].as_f64().unwrap() < 0.02, "{f}");
+        assert_eq!(f["stays"], true, "{f}");
     }
     let nh: Vec<u64> = s["nh_study"]
         .as_array()

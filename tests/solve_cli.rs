@@ -242,4 +242,15 @@ fn integration_from_the_gchbm_cycle_stays_on_it() {
     ]);
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("[coefficients] has 2 dofs, the model 7"), "{text}");
+    // On another μ the solution is not a steady state: refused.
+    let (code, text) = squeal(
+        &[
+            &["integrate"][..],
+            &HOFFMANN[..4],
+            &["--mu", "0.3", "--from", hb.to_str().unwrap(), "-q"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("was solved at μ = 0.21"), "{text}");
 }

@@ -149,7 +149,24 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
         )));
     }
     let model = a.source.load()?;
-    let mu = a.mu.unwrap_or(model.mu);
+    // The solution to start on (its μ is the default, and the only one
+    // accepted: on another μ it is not a steady state).
+    let from = match &a.from {
+        None => None,
+        Some(path) => {
+            let (prev, sol_mu) = super::solve_cmd::read_warm(path, &Default::default())?;
+            if let (Some(m), Some(s)) = (a.mu, sol_mu) {
+                if (m - s).abs() > 1e-12 * s.abs().max(1.0) {
+                    return Err(Failure::bad_input(anyhow::anyhow!(
+                        "--mu {m}: {} was solved at μ = {s}\n  fix: omit --mu or give --mu {s}",
+                        path.display()
+                    )));
+                }
+            }
+            Some((path, prev.warm, sol_mu))
+        }
+    };
+    let mu = a.mu.or(from.as_ref().and_then(|f| f.2)).unwrap_or(model.mu);
     if !(mu.is_finite() && mu >= 0.0) {
         return Err(Failure::bad_input(anyhow::anyhow!(
             "--mu {mu}: the friction coefficient must be ≥ 0"
@@ -163,24 +180,22 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
     }
     let start = perturbed_start(&model, mu, a.perturbation)
         .map_err(|e| Failure::not_converged(anyhow::anyhow!(e)))?;
-    let start = match &a.from {
+    let start = match &from {
         None => start,
-        Some(path) => {
-            let sol = super::solve_cmd::read_warm(path, &Default::default())?.warm;
-            if sol.coefficients.dofs() != model.dofs() {
-                return Err(Failure::bad_input(anyhow::anyhow!(
-                    "{}: [coefficients] has {} dofs, the model {}\n  fix: give a solution of this model",
-                    path.display(),
-                    sol.coefficients.dofs(),
-                    model.dofs()
-                )));
-            }
+        Some((path, sol, _)) => {
             let omega: Vec<f64> = sol
                 .frequencies_hz
                 .iter()
                 .map(|f| 2.0 * std::f64::consts::PI * f)
                 .collect();
-            on_steady_state(start, &sol.coefficients, &omega)
+            on_steady_state(start, &sol.coefficients, &omega).ok_or_else(|| {
+                Failure::bad_input(anyhow::anyhow!(
+                    "{}: [coefficients] has {} dofs, the model {}\n  fix: give a solution of this model",
+                    path.display(),
+                    sol.coefficients.dofs(),
+                    model.dofs()
+                ))
+            })?
         }
     };
     let started_from = match &a.from {

@@ -257,9 +257,10 @@ impl Cea {
 }
 
 /// Periods of the lowest unstable mode integrated from a case's own GCHBM
-/// solution (0.7 s on the brake): long enough for a slow departure (the
-/// brake's torus at μ = 0.33 left after 0.5 s), always to the end.
-pub(super) const FROM_SOLUTION_PERIODS: f64 = 600.0;
+/// solution (1.17 s on the brake), always to the end: at μ = 0.33 the
+/// brake's torus grew a third line within 0.7 s and its envelope jumped at
+/// 0.6 s (96 steps per period); a slower departure is not resolved.
+pub(super) const FROM_SOLUTION_PERIODS: f64 = 1000.0;
 
 /// Where the integration from case k's GCHBM solution is written.
 pub(super) fn from_solution_dir(out: &Path, k: usize) -> PathBuf {

@@ -9,6 +9,7 @@ use squeal::atomic_file::write_atomic;
 use squeal::report::html::Page;
 use squeal::report::plot;
 use squeal::report::study::{convergence_figure, nh_study_figure, propensity_ratio_figure, HistoryPoint};
+use squeal::stability::floquet::Floquet;
 use squeal::study::{paper, CaseChoice};
 
 use super::output::write_json;
@@ -66,9 +67,11 @@ struct FromSolution {
     agreement: Agreement,
     /// (max − min) / mean of the window RMS over the whole integration.
     envelope_spread: f64,
-    /// The integration shows only the GCHBM fundamentals and its envelope
-    /// spreads by at most [`STAYS_SPREAD`]: the solution is a stable steady
-    /// state of the full model.
+    /// The integration has no fundamental that GCHBM lacks whose line
+    /// reaches [`IN_RESPONSE`] of the strongest, and its envelope spreads by
+    /// at most [`STAYS_SPREAD`]: the solution is a stable steady state of the
+    /// full model, as far as the run's length resolves (a weaker line or a
+    /// slower drift is not decided).
     stays: bool,
 }
 
@@ -86,7 +89,11 @@ fn from_solution(ag: Agreement, t: &Value) -> FromSolution {
     } else {
         (hi - lo) / mean
     };
-    let stays = !ag.time_hz.is_empty() && ag.unmatched_time_hz.is_empty() && envelope_spread <= STAYS_SPREAD;
+    let new_mode = ag
+        .unmatched_time_hz
+        .iter()
+        .any(|u| u.1 >= IN_RESPONSE || u.1.is_nan());
+    let stays = !ag.time_hz.is_empty() && !new_mode && envelope_spread <= STAYS_SPREAD;
     FromSolution {
         agreement: ag,
         envelope_spread,
@@ -173,15 +180,9 @@ fn agreement(gchbm: &Path, t: &Value, compare: &Path, contact_dofs: &[usize], nh
         time_wall_s: t["wall_time_s"].as_f64().unwrap_or(f64::NAN),
         time_stationary: t["stationary"].as_bool() == Some(true),
         iterations: g["iterations"].as_u64().unwrap_or(0) as usize,
-        floquet_stable: {
-            let f = &g["stability"];
-            let decided = g["p"].as_u64() == Some(1)
-                || squeal::stability::floquet::accurate_to_the_bar(
-                    f["trivial_error"].as_f64().unwrap_or(f64::INFINITY),
-                    f["period"].as_f64().unwrap_or(f64::INFINITY),
-                );
-            f["stable"].as_bool().filter(|_| decided)
-        },
+        floquet_stable: serde_json::from_value::<Floquet>(g["stability"].clone())
+            .ok()
+            .and_then(|f| f.reported_stability(g["p"].as_u64().unwrap_or(0) as usize)),
     }
 }
 
@@ -485,10 +486,12 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
     page.paragraph(format!(
         "Each case's time integration again, started on its GCHBM solution (its state at t = 0, \
          `squeal integrate --from`) and run for {FROM_SOLUTION_PERIODS:.0} periods of the lowest unstable mode. It \
-         stays when it shows only the GCHBM fundamentals and its envelope spreads by at most {:.0} %: the solution \
-         is then a stable steady state of the full model (for a torus the only check: it has no monodromy matrix). \
-         The integration from the equilibrium above can still end elsewhere when the brake has coexisting \
-         attractors. The bar columns compare GCHBM with this integration.",
+         stays when no line GCHBM lacks reaches {:.0} % of the strongest and its envelope spreads by at most \
+         {:.0} %: the solution is then a stable steady state of the full model, as far as this run resolves (for a \
+         torus the only check: it has no monodromy matrix). The integration from the equilibrium above can still \
+         end elsewhere when the brake has coexisting attractors. The bar columns compare GCHBM with this \
+         integration.",
+        100.0 * IN_RESPONSE,
         100.0 * STAYS_SPREAD
     ));
     let header = vec![

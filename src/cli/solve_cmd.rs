@@ -159,6 +159,8 @@ impl SolverArgs {
 /// The fields of a solution file that a warm start reads.
 #[derive(serde::Deserialize)]
 struct WarmFile {
+    #[serde(default)]
+    mu: Option<f64>,
     frequencies_hz: Vec<f64>,
     n_tau: usize,
     unstable_modes: usize,
@@ -169,8 +171,9 @@ struct WarmFile {
     status: Option<String>,
 }
 
-/// The predictor from a solve.json or a sweep point file.
-pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<Previous, Failure> {
+/// The predictor from a solve.json or a sweep point file, and the μ it was
+/// solved at (when the file says).
+pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<(Previous, Option<f64>), Failure> {
     let bad = |m: String| Failure::bad_input(anyhow::anyhow!("{}: {m}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let w: WarmFile = serde_json::from_str(&text).map_err(|e| {
@@ -190,14 +193,17 @@ pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<Previous
     if w.frequencies_hz.is_empty() {
         return Err(bad("[frequencies_hz] must be positive".into()));
     }
-    Ok(Previous {
-        warm: WarmStart {
-            coefficients,
-            frequencies_hz: w.frequencies_hz,
-            n_tau: w.n_tau.max(s.n_tau.unwrap_or(0)).max(default_n_tau(s.nh)),
+    Ok((
+        Previous {
+            warm: WarmStart {
+                coefficients,
+                frequencies_hz: w.frequencies_hz,
+                n_tau: w.n_tau.max(s.n_tau.unwrap_or(0)).max(default_n_tau(s.nh)),
+            },
+            unstable_modes: w.unstable_modes,
         },
-        unstable_modes: w.unstable_modes,
-    })
+        w.mu,
+    ))
 }
 
 /// The library's setup failure as a CLI failure.
@@ -255,7 +261,7 @@ struct Output<'a> {
     amplitude_control: Option<AmplitudeControl<'a>>,
     polish: Polish,
     resolution: Option<&'a Resolution>,
-    /// Floquet exponents (p = 1; Hill's method on every dof).
+    /// Floquet exponents (Hill's method; a torus's are reported, not acted on).
     stability: Option<&'a Floquet>,
     /// Unstable cycles passed on the way to this one.
     passed_cycles: &'a [PassedCycle],
@@ -282,7 +288,7 @@ pub fn run(a: SolveArgs) -> CmdResult {
         }
     };
     let prev = match &a.warm {
-        Some(path) => Some(read_warm(path, &settings)?),
+        Some(path) => Some(read_warm(path, &settings)?.0),
         None => None,
     };
     let (ss, warm, restart_reason) = step(&model, mu, &settings, prev.as_ref(), &mut progress);

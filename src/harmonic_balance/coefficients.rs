@@ -62,6 +62,25 @@ impl Coefficients {
         )
     }
 
+    /// (u, u̇) of every dof at the hyper-time phases `tau` (one per
+    /// fundamental) for fundamentals `omega` [rad/s]:
+    /// u = Σ_k a_k cos k·τ + b_k sin k·τ, u̇ by ∂/∂t = Σⱼ ωⱼ ∂/∂τⱼ.
+    /// At τ = 0 this is the state at t = 0.
+    pub fn state_at(&self, tau: &[f64], omega: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.dofs();
+        let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
+        for (r, k) in self.k.iter().enumerate() {
+            let phase: f64 = k.iter().zip(tau).map(|(&kj, t)| kj as f64 * t).sum();
+            let rate: f64 = k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
+            let (sn, cs) = phase.sin_cos();
+            for d in 0..n {
+                u[d] += self.cos[r][d] * cs + self.sin[r][d] * sn;
+                v[d] += rate * (-self.cos[r][d] * sn + self.sin[r][d] * cs);
+            }
+        }
+        (u, v)
+    }
+
     /// Least-squares fit of sampled signals `u[dof][sample]` (rate `fs`, first
     /// sample at t = 0) onto the harmonic set (p = `freqs_hz.len()`, order `nh`).
     pub fn fit(u: &[Vec<f64>], fs: f64, freqs_hz: &[f64], nh: usize) -> Self {

@@ -18,10 +18,12 @@
 //!    grid's relative residual exceeds [`RESOLUTION_TOL`], Nτ is doubled and
 //!    the solve repeated from the point, up to [`MAX_SAMPLES`] samples;
 //! 6. every dof recovered (eq. 36 or the gap recovery) as [`Coefficients`];
-//! 7. for p = 1, the Floquet exponents by Hill's method on every dof
+//! 7. the Floquet exponents by Hill's method on every dof
 //!    ([`crate::stability::floquet`]) when the eigenproblem is at most
 //!    [`MAX_HILL_SIZE`], else on the largest modal basis within that size
-//!    ([`hill_modal`]). An unstable cycle is not what a brake settles on:
+//!    ([`hill_modal`]); for a torus they are reported, not acted on (Hill's
+//!    accuracy on the brake's tori is tens of 1/s). An unstable cycle is not
+//!    what a brake settles on:
 //!    the growing-cycle family is then continued beyond it
 //!    ([`continue_to_steady_state`]) to the next cycle, up to
 //!    [`MAX_ALTERNATIVES`] times, and the first stable one is returned (the
@@ -520,8 +522,12 @@ pub fn floquet_of_solution(
     if hill_size(sys.dofs(), p, nh) <= MAX_HILL_SIZE {
         hill(sys, c, omega, nh).ok()
     } else {
+        // A basis of fewer modes than 2p cannot hold the p fundamentals'
+        // perturbations and their trivial exponents: no verdict.
         let m = MAX_HILL_SIZE / hill_size(1, p, nh);
-        hill_modal(sys, c, omega, nh, m).ok()
+        (m >= 2 * p)
+            .then(|| hill_modal(sys, c, omega, nh, m).ok())
+            .flatten()
     }
 }
 

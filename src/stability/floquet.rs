@@ -42,14 +42,14 @@ use std::collections::HashMap;
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::harmonic_balance::{harmonic_count, harmonic_set, Coefficients};
 use crate::time_integration::dopri5::{Dopri5, Dopri5Options, Rhs};
 use crate::time_integration::SecondOrderSystem;
 
 /// Floquet exponents and multipliers of a periodic solution.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Floquet {
     /// The 2n exponents [1/s] (real part, imaginary part; for a cycle in
     /// (−ω/2, ω/2], for a torus that of the most centred eigenvector).
@@ -115,7 +115,7 @@ impl Floquet {
     /// (true on smooth models, false on the brake and the two-mode model,
     /// where contacts open).
     pub fn accurate_to_the_bar(&self) -> bool {
-        accurate_to_the_bar(self.trivial_error, self.period)
+        self.trivial_error * self.period <= GROWTH_PER_PERIOD
     }
 
     /// The verdict as reported for a solution with p fundamentals: a cycle's
@@ -124,12 +124,6 @@ impl Floquet {
     pub fn reported_stability(&self, p: usize) -> Option<bool> {
         (p == 1 || self.accurate_to_the_bar()).then_some(self.stable)
     }
-}
-
-/// [`Floquet::accurate_to_the_bar`] from the stored fields (`trivial_error`
-/// [1/s], `period` [s]), for readers of the JSON.
-pub fn accurate_to_the_bar(trivial_error: f64, period: f64) -> bool {
-    trivial_error * period <= GROWTH_PER_PERIOD
 }
 
 /// Why the stability could not be computed.
@@ -198,35 +192,26 @@ fn verdict(mut s: Vec<c64>, omega: &[f64]) -> Floquet {
 }
 
 /// The hyper-time phases τ of the nτᵖ grid points (τⱼ = 2π mⱼ/nτ) and
-/// (u, v) there, for coefficients with fundamentals `omega` (velocities by
-/// ∂/∂t = Σⱼ ωⱼ ∂/∂τⱼ).
-fn sample_torus(c: &Coefficients, omega: &[f64], n_tau: usize) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let n = c.dofs();
+/// (u, v) there, for coefficients with fundamentals `omega`, one point at a
+/// time (a p = 3 grid of every dof would not fit in memory at once).
+fn sample_torus<'a>(
+    c: &'a Coefficients,
+    omega: &'a [f64],
+    n_tau: usize,
+) -> impl Iterator<Item = (Vec<f64>, Vec<f64>, Vec<f64>)> + 'a {
     let p = omega.len();
-    let total = n_tau.pow(p as u32);
-    (0..total)
-        .map(|idx| {
-            let mut rest = idx;
-            let tau: Vec<f64> = (0..p)
-                .map(|_| {
-                    let m = rest % n_tau;
-                    rest /= n_tau;
-                    2.0 * std::f64::consts::PI * m as f64 / n_tau as f64
-                })
-                .collect();
-            let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
-            for (r, k) in c.k.iter().enumerate() {
-                let phase: f64 = k.iter().zip(&tau).map(|(&kj, t)| kj as f64 * t).sum();
-                let rate: f64 = k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
-                let (sn, cs) = phase.sin_cos();
-                for d in 0..n {
-                    u[d] += c.cos[r][d] * cs + c.sin[r][d] * sn;
-                    v[d] += rate * (-c.cos[r][d] * sn + c.sin[r][d] * cs);
-                }
-            }
-            (tau, u, v)
-        })
-        .collect()
+    (0..n_tau.pow(p as u32)).map(move |idx| {
+        let mut rest = idx;
+        let tau: Vec<f64> = (0..p)
+            .map(|_| {
+                let m = rest % n_tau;
+                rest /= n_tau;
+                2.0 * std::f64::consts::PI * m as f64 / n_tau as f64
+            })
+            .collect();
+        let (u, v) = c.state_at(&tau, omega);
+        (tau, u, v)
+    })
 }
 
 /// Floquet exponents of the steady state with coefficients `c` (every dof)
@@ -261,21 +246,21 @@ pub fn hill_modal(
     let m = m.min(n);
     check_frequencies(c, omega)?;
     // Mean tangent over the cycle or torus (256 samples for a cycle).
-    let n_mean = match omega.len() {
+    let n_mean: usize = match omega.len() {
         1 => 256,
         2 => 32,
         _ => 8,
     };
-    let samples = sample_torus(c, omega, n_mean);
+    let count = n_mean.pow(omega.len() as u32) as f64;
     let mut kbar = Mat::<f64>::zeros(n, n);
     let (mut f, mut kt) = (vec![0.0; n], Mat::<f64>::zeros(n, n));
     let mut ws = sys.fnl.workspace();
-    for (_, u, v) in &samples {
-        sys.fnl.tangent(u, v, &mut f, &mut kt, None, &mut ws);
+    for (_, u, v) in sample_torus(c, omega, n_mean) {
+        sys.fnl.tangent(&u, &v, &mut f, &mut kt, None, &mut ws);
         kbar += &kt;
     }
     let ks = Mat::from_fn(n, n, |a, b| {
-        sys.k[(a, b)] + 0.5 * (kbar[(a, b)] + kbar[(b, a)]) / samples.len() as f64
+        sys.k[(a, b)] + 0.5 * (kbar[(a, b)] + kbar[(b, a)]) / count
     });
     // M = LLᵀ; L⁻¹ K_s L⁻ᵀ = V Λ Vᵀ; Φ = L⁻ᵀ V (M-orthonormal).
     let llt = sys
@@ -307,7 +292,8 @@ fn check_frequencies(c: &Coefficients, omega: &[f64]) -> Result<(), FloquetError
 
 /// Points per τⱼ of the grid the tangents are sampled on: ≥ 1024 for a
 /// cycle; for a torus the finest power of two within 2¹⁴ samples (128² for
-/// p = 2), never below 4(h + 1).
+/// p = 2, 16³ for p = 3), raised to 4(h + 1) for high orders (the samples
+/// are generated one at a time, so a large grid costs time, not memory).
 pub fn tangent_grid(p: usize, h: usize) -> usize {
     if p == 1 {
         return (8 * h + 8).next_power_of_two().max(1024);
@@ -394,8 +380,8 @@ fn hill_in_basis_untimed(
             diff_of[bk * nb + bl] = id;
         }
     }
-    let samples = sample_torus(c, omega, tangent_grid(p, h));
-    let total = samples.len() as f64;
+    let grid = tangent_grid(p, h);
+    let total = grid.pow(p as u32) as f64;
     // Fourier coefficients of the tangents on the nonlinear dofs at the
     // differences j.
     let dofs = sys.nonlinear_dofs().to_vec();
@@ -414,10 +400,10 @@ fn hill_in_basis_untimed(
         .collect();
     let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
     let mut ws = sys.fnl.workspace();
-    for (tau, u, v) in &samples {
-        sys.fnl.tangent(u, v, &mut f, &mut kt, Some(&mut ct), &mut ws);
+    for (tau, u, v) in sample_torus(c, omega, grid) {
+        sys.fnl.tangent(&u, &v, &mut f, &mut kt, Some(&mut ct), &mut ws);
         for (ji, j) in diffs.iter().enumerate() {
-            let phase: f64 = j.iter().zip(tau).map(|(&a, t)| a as f64 * t).sum();
+            let phase: f64 = j.iter().zip(&tau).map(|(&a, t)| a as f64 * t).sum();
             let e = c64::new(phase.cos(), -phase.sin()) / total;
             for &(a, b) in &pairs {
                 let (da, db) = (dofs[a], dofs[b]);
@@ -511,7 +497,73 @@ fn hill_in_basis_untimed(
         })
         .collect();
     scored.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let chosen: Vec<usize> = scored.iter().take(2 * m).map(|x| x.1).collect();
+    // Of each family keep one: walking by centroid, on a torus an exponent
+    // is skipped when it is a copy of one kept (two copies of one family can
+    // be about equally centred there, and a plain "2m most centred" then
+    // kept both and lost another family: the two-mode torus on its modal
+    // basis). A cycle keeps the 2m most centred, as validated against the
+    // monodromy matrix (the copy test there changed the brake's verdicts:
+    // at μ = 0.25 its 1271.9 Hz cycle lost its growing 906 Hz perturbation).
+    let exp_vector = |e: usize| -> Vec<Vec<c64>> {
+        let mut q = vec![vec![c64::new(0.0, 0.0); m]; nb];
+        for d in 0..m {
+            q[0][d] = u[(d, e)];
+        }
+        for r in 1..nr {
+            let (ba, bb) = ((2 * r - 1) * m, 2 * r * m);
+            for d in 0..m {
+                let (av, bv) = (u[(ba + d, e)], u[(bb + d, e)]);
+                q[2 * r - 1][d] = (av - i * bv) * 0.5;
+                q[2 * r][d] = (av + i * bv) * 0.5;
+            }
+        }
+        q
+    };
+    let block_of: HashMap<&Vec<i64>, usize> = blocks.iter().enumerate().map(|(b, k)| (k, b)).collect();
+    let w_min = omega.iter().copied().fold(f64::INFINITY, f64::min);
+    let same_family = |a: (c64, &[Vec<c64>]), b: (c64, &[Vec<c64>])| -> bool {
+        let (sa, qa) = a;
+        let (sb, qb) = b;
+        if (sa.re - sb.re).abs() > 0.05 * sa.re.abs().max(sb.re.abs()) + 1e-6 * w_min {
+            return false;
+        }
+        let norm = |q: &[Vec<c64>]| q.iter().flatten().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        let scale = norm(qa) * norm(qb);
+        // A copy with s_b = s_a + i k0·Ω has q_b(k) = q_a(k + k0).
+        diffs.iter().any(|k0| {
+            let shift: f64 = k0.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
+            if ((sb.im - sa.im) - shift).abs() > 1e-3 * w_min {
+                return false;
+            }
+            let mut dot = c64::new(0.0, 0.0);
+            for (bk, k) in blocks.iter().enumerate() {
+                let kk: Vec<i64> = k.iter().zip(k0).map(|(a, b)| a + b).collect();
+                if let Some(&ba) = block_of.get(&kk) {
+                    for d in 0..m {
+                        dot += qa[ba][d].conj() * qb[bk][d];
+                    }
+                }
+            }
+            dot.norm() > 0.5 * scale
+        })
+    };
+    let mut chosen: Vec<usize> = Vec::with_capacity(2 * m);
+    let mut kept: Vec<Vec<Vec<c64>>> = Vec::with_capacity(2 * m);
+    for &(_, e) in &scored {
+        if chosen.len() == 2 * m {
+            break;
+        }
+        let qe = exp_vector(e);
+        if p == 1
+            || !chosen
+                .iter()
+                .zip(&kept)
+                .any(|(&a, qa)| same_family((s[a], qa), (s[e], &qe)))
+        {
+            chosen.push(e);
+            kept.push(qe);
+        }
+    }
     let mut f = verdict(chosen.iter().map(|&e| s[e]).collect(), omega);
     if p != 1 {
         return Ok(f);

@@ -70,18 +70,14 @@ pub fn perturbed_start(model: &Model, mu: f64, amplitude: Option<f64>) -> Result
 /// asks whether the brake stays on that cycle or torus: a torus has no
 /// monodromy matrix, so this is its stability check by time integration.
 /// The static state and the perturbed modes' frequencies are kept (they set
-/// the integrator's reference scales).
-pub fn on_steady_state(mut start: Start, c: &Coefficients, omega: &[f64]) -> Start {
-    let n = start.u0.len();
-    let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
-    for (r, k) in c.k.iter().enumerate() {
-        let rate: f64 = k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
-        for d in 0..n.min(c.dofs()) {
-            u[d] += c.cos[r][d];
-            v[d] += rate * c.sin[r][d];
-        }
+/// the integrator's reference scales). `None` when `c` is not of this
+/// model's dofs or not of p = `omega.len()` fundamentals.
+pub fn on_steady_state(mut start: Start, c: &Coefficients, omega: &[f64]) -> Option<Start> {
+    if c.dofs() != start.u0.len() || c.validate(omega.len()).is_err() {
+        return None;
     }
+    let (u, v) = c.state_at(&vec![0.0; omega.len()], omega);
     start.u0 = u;
     start.v0 = v;
-    start
+    Some(start)
 }
