@@ -495,6 +495,23 @@ fn case_files_study_and_solver_options_are_rejected() {
             vec!["failed.json", "converged"],
         ),
         (
+            [&["solve"], &two[..], &["--from-fit", &junk, "--out", o]].concat(),
+            vec!["junk.json", "solution file"],
+        ),
+        (
+            [
+                &["solve"],
+                &two[..],
+                &["--from-fit", "/nonexistent/fit.json", "--out", o],
+            ]
+            .concat(),
+            vec!["/nonexistent/fit.json", "cannot read"],
+        ),
+        (
+            [&["integrate"], &two[..], &["--fit-nh", "0", "--out", o]].concat(),
+            vec!["--fit-nh 0"],
+        ),
+        (
             [&["run"], &two[..], &["--cases", "0.1,0.2", "--out", o]].concat(),
             vec!["--cases", "three"],
         ),

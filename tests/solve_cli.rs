@@ -254,3 +254,92 @@ fn integration_from_the_gchbm_cycle_stays_on_it() {
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("was solved at μ = 0.21"), "{text}");
 }
+
+/// The GCHBM torus of the two-mode model, integrated from, fitted from the
+/// integration's record (fit.json) and solved again from that fit: the same
+/// torus, reached from a time integration instead of eq. (38).
+#[test]
+fn a_solve_from_an_integrations_fit_finds_the_same_torus() {
+    let dir = tempfile::tempdir().unwrap();
+    let hb = dir.path().join("hb.json");
+    let ti = dir.path().join("ti");
+    let again = dir.path().join("again.json");
+    let two = ["--example", "two-mode"];
+    let (code, text) = squeal(
+        &[
+            &["solve"][..],
+            &two,
+            &["--mu", "0.2", "--nh", "3", "--json", hb.to_str().unwrap(), "-q"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{text}");
+    let (code, text) = squeal(
+        &[
+            &["integrate"][..],
+            &two,
+            &[
+                "--from",
+                hb.to_str().unwrap(),
+                "--out",
+                ti.to_str().unwrap(),
+                "-q",
+            ],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{text}");
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let fit = read(&ti.join("fit.json"));
+    assert_eq!(fit["p"], 2);
+    assert_eq!(fit["nh"], 3);
+    // The record's harmonics above Nh = 3 are what the fit leaves.
+    let res = fit["fit_residual"].as_f64().unwrap();
+    assert!(res > 0.0 && res < 0.05, "fit residual {res}");
+    let (code, text) = squeal(
+        &[
+            &["solve"][..],
+            &two,
+            &["--nh", "3", "--from-fit", ti.join("fit.json").to_str().unwrap()],
+            &["--json", again.to_str().unwrap(), "-q"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{text}");
+    let (h, g) = (read(&hb), read(&again));
+    assert_eq!(g["converged"], true);
+    assert_eq!(g["mu"], 0.2, "μ comes from the fit");
+    assert!(g["selection"].as_str().unwrap().contains("time integration"));
+    for j in 0..2 {
+        let (a, b) = (
+            h["frequencies_hz"][j].as_f64().unwrap(),
+            g["frequencies_hz"][j].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-8 * a, "fundamental {j}: {a} vs {b}");
+    }
+    // The fit's own fundamentals are the integration's, off by its accuracy.
+    let f0 = fit["frequencies_hz"][0].as_f64().unwrap();
+    let h0 = h["frequencies_hz"][0].as_f64().unwrap();
+    assert!((f0 - h0).abs() > 1e-9 * h0 && (f0 - h0).abs() < 1e-3 * h0);
+    let (ca, cb) = (&h["coefficients"]["cos"], &g["coefficients"]["cos"]);
+    assert_eq!(h["coefficients"]["k"], g["coefficients"]["k"]);
+    for (ra, rb) in ca.as_array().unwrap().iter().zip(cb.as_array().unwrap()) {
+        for (x, y) in ra.as_array().unwrap().iter().zip(rb.as_array().unwrap()) {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!((x - y).abs() < 1e-8, "{x} vs {y}");
+        }
+    }
+    // --from-fit with --warm is refused; a fit.json that is not one is named.
+    let (code, text) = squeal(
+        &[
+            &["solve"][..],
+            &two,
+            &["--from-fit", ti.join("integrate.json").to_str().unwrap(), "-q"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("integrate.json"), "{text}");
+}

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
+use squeal::harmonic_balance::record_fit::fit_record;
+use squeal::harmonic_balance::steady_state::default_n_tau;
 use squeal::report::plot::{self, Color, Figure, Panel, Series};
 use squeal::report::spectra::psd_series;
 use squeal::steady_response::{summarize, ResponseSummary};
@@ -72,6 +74,11 @@ pub struct IntegrateArgs {
     /// Stationary when the last 4 window RMS values lie within this relative spread.
     #[arg(long, default_value_t = 0.005)]
     stationary_tol: f64,
+    /// Order Nh of the harmonic set onto which the stationary record is
+    /// fitted (`fit.json` in --out: a start for `squeal solve --warm`, with
+    /// the record's fundamentals).
+    #[arg(long, default_value_t = 3, value_name = "NH")]
+    fit_nh: usize,
     /// Dofs written to the CSV and figures, comma separated (default: the first contact's).
     #[arg(long, value_delimiter = ',')]
     dofs: Vec<usize>,
@@ -121,6 +128,28 @@ pub struct Signals {
     pub v: Vec<Vec<f64>>,
 }
 
+/// `fit.json`: the stationary record fitted onto the harmonic set of its
+/// fundamentals, in the fields of a solution file that `squeal solve --warm`
+/// reads (docs/results.md).
+#[derive(Serialize)]
+struct FitFile<'a> {
+    squeal_version: &'static str,
+    command: &'static str,
+    source: &'static str,
+    model: String,
+    mu: f64,
+    p: usize,
+    nh: usize,
+    n_tau: usize,
+    unstable_modes: usize,
+    frequencies_hz: &'a [f64],
+    /// ‖u − fit‖ / ‖u − mean u‖ over the nonlinear dofs.
+    fit_residual: f64,
+    /// Whether the record was stationary.
+    stationary: bool,
+    coefficients: &'a squeal::harmonic_balance::Coefficients,
+}
+
 fn positive(name: &str, v: Option<f64>) -> Result<(), Failure> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(Failure::bad_input(anyhow::anyhow!(
@@ -141,6 +170,11 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
         ("window", a.window),
     ] {
         positive(n, v)?;
+    }
+    if a.fit_nh == 0 {
+        return Err(Failure::bad_input(anyhow::anyhow!(
+            "--fit-nh 0: the harmonic set needs Nh ≥ 1"
+        )));
     }
     if !(0.0..=1.0).contains(&a.rho_inf) {
         return Err(Failure::bad_input(anyhow::anyhow!(
@@ -198,9 +232,9 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
             })?
         }
     };
-    let started_from = match &a.from {
+    let started_from = match &from {
         None => "the perturbed static equilibrium".to_string(),
-        Some(path) => format!("the steady state in {}", path.display()),
+        Some((path, ..)) => format!("the steady state in {}", path.display()),
     };
     if !start.unstable && !a.quiet {
         println!("note: no unstable mode at μ = {mu}: the response decays to the static equilibrium");
@@ -238,7 +272,7 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
                 .map(|f| format!("{f:.2}"))
                 .collect::<Vec<_>>()
                 .join(", "),
-            if a.from.is_some() {
+            if from.is_some() {
                 started_from.clone()
             } else {
                 format!("{started_from} (perturbation {amp:.3e} m)")
@@ -331,6 +365,34 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
     }
     write_result(a.json.as_deref(), a.out.as_deref(), "integrate.json", &out)?;
     if let Some(dir) = &a.out {
+        let nl = model.nonlinear_dof_list();
+        if let Some(fit) = fit_record(&run.u, run.fs, &summary.frequencies_hz, a.fit_nh, &nl) {
+            if !a.quiet {
+                println!(
+                    "  fitted on p = {}, Nh = {}: {:.2} % of the vibration unexplained (fit.json)",
+                    fit.frequencies_hz.len(),
+                    a.fit_nh,
+                    100.0 * fit.residual
+                );
+            }
+            let file = FitFile {
+                squeal_version: env!("CARGO_PKG_VERSION"),
+                command: "integrate",
+                source:
+                    "least-squares fit of the stationary record onto the harmonic set of its fundamentals",
+                model: a.source.describe(),
+                mu,
+                p: fit.frequencies_hz.len(),
+                nh: a.fit_nh,
+                n_tau: default_n_tau(a.fit_nh),
+                unstable_modes: freqs.len(),
+                frequencies_hz: &fit.frequencies_hz,
+                fit_residual: fit.residual,
+                stationary: run.stationary,
+                coefficients: &fit.coefficients,
+            };
+            write_result(None, Some(dir), "fit.json", &file)?;
+        }
         write_signals(dir, &run, &dofs)?;
         figures(dir, &run, &dofs, &summary).map_err(Failure::io)?;
         if !a.quiet {

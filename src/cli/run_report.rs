@@ -56,7 +56,18 @@ struct Agreement {
     time_stationary: bool,
     iterations: usize,
     floquet_stable: Option<bool>,
+    /// The part of the time integration's stationary record that its own
+    /// fundamentals do not explain (its fit.json: least squares on their
+    /// Nh = 3 harmonic set): a few % for a quasi-periodic record with at
+    /// most three fundamentals, tens of % for one that is not, which no
+    /// harmonic balance can then agree with.
+    time_unexplained: Option<f64>,
     pass: bool,
+}
+
+/// `fit_residual` of the fit.json beside an integrate.json in `dir`.
+fn unexplained(dir: &Path) -> Option<f64> {
+    read_json(&dir.join("fit.json"))?["fit_residual"].as_f64()
 }
 
 /// The integration from a case's own GCHBM solution: does the brake stay on
@@ -183,6 +194,7 @@ fn agreement(gchbm: &Path, t: &Value, compare: &Path, contact_dofs: &[usize], nh
         floquet_stable: serde_json::from_value::<Floquet>(g["stability"].clone())
             .ok()
             .and_then(|f| f.reported_stability(g["p"].as_u64().unwrap_or(0) as usize)),
+        time_unexplained: None,
     }
 }
 
@@ -271,26 +283,32 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
     let agree: Vec<Agreement> = (0..3)
         .map(|k| {
             let d = case_dir(k);
-            agreement(
-                &d.join("gchbm/solve.json"),
-                &times[k],
-                &d.join("compare/compare.json"),
-                c.contact_dofs,
-                c.nh,
-            )
+            Agreement {
+                time_unexplained: unexplained(&time_dir(out, c.choice.mu[k])),
+                ..agreement(
+                    &d.join("gchbm/solve.json"),
+                    &times[k],
+                    &d.join("compare/compare.json"),
+                    c.contact_dofs,
+                    c.nh,
+                )
+            }
         })
         .collect();
     let from_rows: Vec<FromSolution> = (0..3)
         .filter_map(|k| {
             let t = read_json(&from_solution_dir(out, k).join("integrate.json"))?;
             let d = case_dir(k);
-            let ag = agreement(
-                &d.join("gchbm/solve.json"),
-                &t,
-                &d.join("compare_from_gchbm/compare.json"),
-                c.contact_dofs,
-                c.nh,
-            );
+            let ag = Agreement {
+                time_unexplained: unexplained(&from_solution_dir(out, k)),
+                ..agreement(
+                    &d.join("gchbm/solve.json"),
+                    &t,
+                    &d.join("compare_from_gchbm/compare.json"),
+                    c.contact_dofs,
+                    c.nh,
+                )
+            };
             Some(from_solution(ag, &t))
         })
         .collect();
@@ -420,7 +438,11 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
     page.heading(2, "GCHBM against time integration at the three cases");
     page.paragraph(
         "Bar (issue #6): the fundamentals within 1 % and the peak displacement at the contact dofs within 5 %; \
-         a time-integration fundamental that GCHBM does not have (a mode GCHBM left out) fails the case.",
+         a time-integration fundamental that GCHBM does not have (a mode GCHBM left out) fails the case. \
+         \"Time record unexplained\" is the part of the integration's stationary record that its own fundamentals \
+         do not explain (a least-squares fit on their Nh = 3 harmonic set, the integration's fit.json): a few % for \
+         a quasi-periodic response of at most three frequencies, tens of % for one that is not, which no harmonic \
+         balance can agree with (`squeal solve --from-fit` solves the harmonic balance from such a fit).",
     );
     let header = vec![
         s("case"),
@@ -429,6 +451,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
         s("GCHBM p"),
         s("GCHBM f [Hz]"),
         s("time f [Hz]"),
+        s("time record unexplained"),
         s("f error"),
         s("peak error (contacts)"),
         s("GCHBM s"),
@@ -454,6 +477,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                         " (not stationary)"
                     }
                 ),
+                pct(ag.time_unexplained.unwrap_or(f64::NAN)),
                 pct(ag.frequency_error),
                 pct(ag.peak_error),
                 format!("{:.1}", ag.gchbm_wall_s),
@@ -499,6 +523,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
         s("μ"),
         s("time f [Hz]"),
         s("envelope spread"),
+        s("time record unexplained"),
         s("stays"),
         s("f error"),
         s("peak error (contacts)"),
@@ -514,6 +539,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 s(ag.mu),
                 hz_list(&ag.time_hz),
                 pct(fr.envelope_spread),
+                pct(ag.time_unexplained.unwrap_or(f64::NAN)),
                 s(if fr.stays { "yes" } else { "no" }),
                 pct(ag.frequency_error),
                 pct(ag.peak_error),

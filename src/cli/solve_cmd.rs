@@ -7,8 +7,8 @@ use serde::Serialize;
 use squeal::harmonic_balance::constraint::Linearization;
 use squeal::harmonic_balance::continuation::{step, Previous};
 use squeal::harmonic_balance::steady_state::{
-    default_n_tau, BuildUpMode, Condensation, ModeChoice, PassedCycle, Resolution, Settings, SetupError,
-    WarmStart,
+    default_n_tau, solve_from_record, BuildUpMode, Condensation, ModeChoice, PassedCycle, Resolution,
+    Settings, SetupError, WarmStart,
 };
 use squeal::harmonic_balance::{AmplitudeStep, Coefficients, Iteration};
 use squeal::stability::floquet::Floquet;
@@ -55,6 +55,13 @@ pub struct SolveArgs {
     /// warm result is not acceptable (docs/method.md).
     #[arg(long, value_name = "FILE", conflicts_with = "eta")]
     warm: Option<PathBuf>,
+    /// Start from a time integration's fit of its stationary record (the
+    /// fit.json that `squeal integrate --out` writes): p is the record's
+    /// number of fundamentals, Newton on the harmonic balance from the fit,
+    /// then GCHBM (docs/method.md, "From a time integration"). μ defaults to
+    /// the integration's.
+    #[arg(long, value_name = "FIT", conflicts_with_all = ["eta", "warm"])]
+    from_fit: Option<PathBuf>,
     /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -279,8 +286,12 @@ struct Output<'a> {
 
 pub fn run(a: SolveArgs) -> CmdResult {
     let model = a.source.load()?;
-    let mu = a.mu.unwrap_or(model.mu);
     let settings = a.solver.settings(&a.eta)?;
+    let fit = match &a.from_fit {
+        Some(path) => Some(read_warm(path, &settings)?),
+        None => None,
+    };
+    let mu = a.mu.or(fit.as_ref().and_then(|f| f.1)).unwrap_or(model.mu);
     let quiet = a.quiet;
     let mut progress = |line: &str| {
         if !quiet {
@@ -291,7 +302,14 @@ pub fn run(a: SolveArgs) -> CmdResult {
         Some(path) => Some(read_warm(path, &settings)?.0),
         None => None,
     };
-    let (ss, warm, restart_reason) = step(&model, mu, &settings, prev.as_ref(), &mut progress);
+    let (ss, warm, restart_reason) = match &fit {
+        Some((f, _)) => (
+            solve_from_record(&model, mu, &settings, &f.warm, &mut progress),
+            false,
+            None,
+        ),
+        None => step(&model, mu, &settings, prev.as_ref(), &mut progress),
+    };
     let ss = ss.map_err(setup_failure)?;
     let sol = &ss.solution;
     let valid = ss.is_valid();

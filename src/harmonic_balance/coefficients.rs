@@ -141,7 +141,6 @@ impl Coefficients {
             .sum()
     }
 
-    /// Per fundamental j, the largest first-harmonic amplitude (row eⱼ) over the dofs.
     /// The complex first harmonic c = cos − i·sin of fundamental j over every
     /// dof, at unit 2-norm with its largest component real and positive (the
     /// CEA's normalization); zeros when the row is missing or empty.
@@ -157,6 +156,7 @@ impl Coefficients {
         c.iter().map(|x| x * rot).collect()
     }
 
+    /// Per fundamental j, the largest first-harmonic amplitude (row eⱼ) over the dofs.
     pub fn fundamental_amplitudes(&self) -> Vec<f64> {
         let p = self.k.first().map_or(0, Vec::len);
         (0..p)

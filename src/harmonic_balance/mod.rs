@@ -23,6 +23,7 @@ pub mod harmonic_set;
 pub mod initialization;
 pub mod modal_receptance;
 pub mod problem;
+pub mod record_fit;
 pub mod residual;
 pub mod steady_state;
 pub mod torus_start;

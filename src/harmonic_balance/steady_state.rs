@@ -1168,10 +1168,9 @@ pub fn start_from_coefficients(
 
 /// The steady state at `mu` started from `warm` (same p and Nh, its Nτ):
 /// GCHBM from the warm point, then the same finish as
-/// [`solve_steady_state`]. The J₂ modes are the unstable modes at `mu`
-/// nearest to the warm fundamentals. Fails (`BadInput`) when fewer modes are
-/// unstable at `mu` than `warm` has fundamentals; a non-converged result is
-/// returned as such (the caller may start afresh).
+/// [`solve_steady_state`]. The J₂ modes are the warm point's own
+/// fundamental shapes ([`warm_problem`]); a non-converged result is returned
+/// as such (the caller may start afresh).
 pub fn solve_warm(
     model: &Model,
     mu: f64,
@@ -1182,39 +1181,18 @@ pub fn solve_warm(
     let clock = Instant::now();
     let stages0 = crate::profile::snapshot();
     let pr = prepare(model, mu, s)?;
-    let p = warm.frequencies_hz.len();
-    let mut prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, warm.n_tau)?;
-    let omega: Vec<f64> = warm
-        .frequencies_hz
-        .iter()
-        .map(|f| 2.0 * std::f64::consts::PI * f)
-        .collect();
-    // J₂ continues the warm point's own modes: at a harmonic-balance solution
-    // the eⱼ row of every dof is the describing-function system's eigenvector
-    // for iωⱼ (module docs of `constraint`), a fundamental need not be one of
-    // the CEA's unstable modes (the brake's torus carries the 897 Hz mode,
-    // stable at the equilibrium), and the fundamentals need not be in
-    // frequency order.
-    let shapes: Vec<Vec<faer::c64>> = (0..p).map(|j| warm.coefficients.fundamental_shape(j)).collect();
-    let mut modes: Vec<StartMode> = shapes
-        .iter()
-        .zip(&omega)
-        .map(|(sh, &w)| StartMode {
-            s: c64::new(0.0, w),
-            shape: sh.clone(),
-        })
-        .collect();
-    let start = start_from_coefficients(&*prob, &warm.coefficients, &omega, shapes);
-    let sol = solve(&mut *prob, &start, &gchbm_options(s));
-    progress(&format!(
-        "GCHBM at μ = {mu} from the previous point: {} after {} iterations",
-        if sol.converged {
-            "converged"
-        } else {
-            "not converged"
-        },
-        sol.iterations
-    ));
+    let WarmProblem {
+        mut prob,
+        mut modes,
+        start,
+    } = warm_problem(&pr, model, s, warm)?;
+    let sol = solve_saying(
+        &mut *prob,
+        &start,
+        s,
+        &format!("at μ = {mu} from the previous point"),
+        progress,
+    );
     let fin = Finish {
         model,
         pr: &pr,
@@ -1229,6 +1207,155 @@ pub fn solve_warm(
     }
     ss.mu = mu;
     ss.modes = modes;
+    ss.wall_time_s = clock.elapsed().as_secs_f64();
+    ss.stage_times = crate::profile::snapshot().since(&stages0);
+    Ok(ss)
+}
+
+/// GCHBM from `start`, with one progress line saying `what` and how it ended.
+fn solve_saying(
+    prob: &mut dyn HarmonicBalance,
+    start: &Start,
+    s: &Settings,
+    what: &str,
+    progress: &mut dyn FnMut(&str),
+) -> Solution {
+    let sol = solve(prob, start, &gchbm_options(s));
+    progress(&format!(
+        "GCHBM {what}: {} after {} iterations",
+        if sol.converged {
+            "converged"
+        } else {
+            "not converged"
+        },
+        sol.iterations
+    ));
+    sol
+}
+
+/// What [`warm_problem`] sets up.
+struct WarmProblem<'a> {
+    prob: Box<dyn HarmonicBalance + 'a>,
+    modes: Vec<StartMode>,
+    start: Start,
+}
+
+/// The problem at the warm start's p, Nh and Nτ, its J₂ modes and its start.
+/// J₂ continues the warm point's own modes: at a harmonic-balance solution
+/// the eⱼ row of every dof is the describing-function system's eigenvector
+/// for iωⱼ (module docs of `constraint`), a fundamental need not be one of
+/// the CEA's unstable modes (the brake's torus carries the 897 Hz mode,
+/// stable at the equilibrium), and the fundamentals need not be in
+/// frequency order.
+fn warm_problem<'a>(
+    pr: &'a Prepared,
+    model: &Model,
+    s: &Settings,
+    warm: &WarmStart,
+) -> Result<WarmProblem<'a>, SetupError> {
+    let p = warm.frequencies_hz.len();
+    let prob = make_problem(&pr.sys, model, &pr.u_static, s.condense, p, s.nh, warm.n_tau)?;
+    let omega: Vec<f64> = warm
+        .frequencies_hz
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    let shapes: Vec<Vec<faer::c64>> = (0..p).map(|j| warm.coefficients.fundamental_shape(j)).collect();
+    let modes: Vec<StartMode> = shapes
+        .iter()
+        .zip(&omega)
+        .map(|(sh, &w)| StartMode {
+            s: c64::new(0.0, w),
+            shape: sh.clone(),
+        })
+        .collect();
+    let start = start_from_coefficients(&*prob, &warm.coefficients, &omega, shapes);
+    Ok(WarmProblem { prob, modes, start })
+}
+
+/// The steady state at `mu` from a fit of a time integration's stationary
+/// record ([`super::record_fit`], same p and Nh): the weakest fundamental's
+/// growth rate driven to 0 at its fitted amplitude with the others free
+/// ([`settle_one_amplitude`]; every amplitude held,
+/// [`amplitude_controlled`], if that fails), GCHBM from the σ = 0 point, and
+/// the same finish as [`solve_steady_state`]. This is how a fundamental that
+/// the integration shows but the mode selection cannot find gets into the
+/// solution: on the brake a torus's growing perturbation, which Hill's method
+/// on tori cannot resolve there, appears as a new line of the integration
+/// started on the torus.
+pub fn solve_from_record(
+    model: &Model,
+    mu: f64,
+    s: &Settings,
+    fit: &WarmStart,
+    progress: &mut dyn FnMut(&str),
+) -> Result<SteadyState, SetupError> {
+    let clock = Instant::now();
+    let stages0 = crate::profile::snapshot();
+    let pr = prepare(model, mu, s)?;
+    let WarmProblem {
+        mut prob,
+        modes,
+        start,
+    } = warm_problem(&pr, model, s, fit)?;
+    // The weakest fundamental (the perturbation that grew on the solution
+    // the integration started from) is held at the fit's amplitude with its
+    // growth rate σⱼ in place of the amplitude, the others free at σ = 0, and
+    // σⱼ(Aⱼ) = 0 is searched, as for a torus from a cycle: this excludes the
+    // solution with that fundamental's harmonics at zero, which GCHBM and a
+    // plain Newton from a fit of the brake's μ = 0.25 record both reached.
+    // Should that fail, every amplitude is held and stepped together.
+    let opts = AmplitudeOptions {
+        initial_fraction: 1.0,
+        ..Default::default()
+    };
+    let amps = fit.coefficients.fundamental_amplitudes();
+    let weakest = (0..amps.len())
+        .min_by(|&a, &b| amps[a].total_cmp(&amps[b]))
+        .unwrap_or(0);
+    let one = if amps.len() >= 2 {
+        let ac = settle_one_amplitude(&mut *prob, &start, weakest, &opts);
+        progress(&format!(
+            "amplitude control of fundamental {} from the record's fit at μ = {mu}: {}",
+            weakest + 1,
+            ac.summary()
+        ));
+        Some(ac).filter(|ac| ac.converged)
+    } else {
+        None
+    };
+    let ac = match one {
+        Some(ac) => ac,
+        None => {
+            let all = amplitude_controlled(&mut *prob, &start, &opts);
+            progress(&format!(
+                "amplitude control from the record's fit at μ = {mu}: {}",
+                all.summary()
+            ));
+            all
+        }
+    };
+    let from = if ac.converged { ac.start.clone() } else { start };
+    let sol = solve_saying(&mut *prob, &from, s, &format!("at μ = {mu} from there"), progress);
+    let fin = Finish {
+        model,
+        pr: &pr,
+        s,
+        n_tau: fit.n_tau,
+    };
+    let mut ss = fin.run(prob, from, sol, progress)?;
+    ss.amplitude = Some(ac);
+    ss.mu = mu;
+    ss.modes = modes;
+    ss.selection = format!(
+        "p = {}: the fundamentals of a time integration's stationary record ({} Hz), from its fit by amplitude control and GCHBM",
+        fit.frequencies_hz.len(),
+        fit.frequencies_hz
+            .iter()
+            .map(|f| format!("{f:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     ss.wall_time_s = clock.elapsed().as_secs_f64();
     ss.stage_times = crate::profile::snapshot().since(&stages0);
     Ok(ss)

@@ -553,12 +553,15 @@ fn hill_in_basis_untimed(
         if chosen.len() == 2 * m {
             break;
         }
+        if p == 1 {
+            chosen.push(e);
+            continue;
+        }
         let qe = exp_vector(e);
-        if p == 1
-            || !chosen
-                .iter()
-                .zip(&kept)
-                .any(|(&a, qa)| same_family((s[a], qa), (s[e], &qe)))
+        if !chosen
+            .iter()
+            .zip(&kept)
+            .any(|(&a, qa)| same_family((s[a], qa), (s[e], &qe)))
         {
             chosen.push(e);
             kept.push(qe);
