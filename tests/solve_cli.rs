@@ -331,15 +331,43 @@ fn a_solve_from_an_integrations_fit_finds_the_same_torus() {
             assert!((x - y).abs() < 1e-8, "{x} vs {y}");
         }
     }
-    // --from-fit with --warm is refused; a fit.json that is not one is named.
-    let (code, text) = squeal(
-        &[
-            &["solve"][..],
-            &two,
-            &["--from-fit", ti.join("integrate.json").to_str().unwrap(), "-q"],
-        ]
-        .concat(),
-    );
-    assert_eq!(code, 2, "{text}");
-    assert!(text.contains("integrate.json"), "{text}");
+    // Refused, with the file or the flag named: another model's solution as
+    // --warm (it used to panic), a file that is not a fit, a fit of another
+    // model, and --from-fit with --warm or --modes.
+    let fit_path = ti.join("fit.json");
+    let fit_s = fit_path.to_str().unwrap();
+    let hb_s = hb.to_str().unwrap();
+    let integrate_json = ti.join("integrate.json");
+    let refused: [(Vec<&str>, &str); 5] = [
+        (
+            vec!["solve", "--example", "hoffmann", "--mu", "0.2", "--warm", hb_s],
+            "[coefficients] has 7 dofs, the model 2",
+        ),
+        (
+            [
+                &["solve"][..],
+                &two,
+                &["--from-fit", integrate_json.to_str().unwrap()],
+            ]
+            .concat(),
+            "integrate.json",
+        ),
+        (
+            vec!["solve", "--example", "hoffmann", "--from-fit", fit_s],
+            "[coefficients] has 7 dofs, the model 2",
+        ),
+        (
+            [&["solve"][..], &two, &["--from-fit", fit_s, "--warm", hb_s]].concat(),
+            "--warm",
+        ),
+        (
+            [&["solve"][..], &two, &["--from-fit", fit_s, "--modes", "1"]].concat(),
+            "--modes",
+        ),
+    ];
+    for (args, phrase) in &refused {
+        let (code, text) = squeal(&[&args[..], &["-q"]].concat());
+        assert_eq!(code, 2, "{args:?}: {text}");
+        assert!(text.contains(phrase), "{args:?}: no `{phrase}` in {text}");
+    }
 }

@@ -75,8 +75,8 @@ pub struct IntegrateArgs {
     #[arg(long, default_value_t = 0.005)]
     stationary_tol: f64,
     /// Order Nh of the harmonic set onto which the stationary record is
-    /// fitted (`fit.json` in --out: a start for `squeal solve --warm`, with
-    /// the record's fundamentals).
+    /// fitted (`fit.json` in --out: a start for `squeal solve --from-fit`,
+    /// with the record's fundamentals; at most 16).
     #[arg(long, default_value_t = 3, value_name = "NH")]
     fit_nh: usize,
     /// Dofs written to the CSV and figures, comma separated (default: the first contact's).
@@ -171,9 +171,11 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
     ] {
         positive(n, v)?;
     }
-    if a.fit_nh == 0 {
+    if !(1..=16).contains(&a.fit_nh) {
         return Err(Failure::bad_input(anyhow::anyhow!(
-            "--fit-nh 0: the harmonic set needs Nh ≥ 1"
+            "--fit-nh {}: give 1 … 16 (the harmonic set of Nh = {} has too many rows to fit)",
+            a.fit_nh,
+            a.fit_nh
         )));
     }
     if !(0.0..=1.0).contains(&a.rho_inf) {
@@ -366,7 +368,23 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
     write_result(a.json.as_deref(), a.out.as_deref(), "integrate.json", &out)?;
     if let Some(dir) = &a.out {
         let nl = model.nonlinear_dof_list();
-        if let Some(fit) = fit_record(&run.u, run.fs, &summary.frequencies_hz, a.fit_nh, &nl) {
+        let fit = fit_record(&run.u, run.fs, &summary.frequencies_hz, a.fit_nh, &nl)
+            .filter(|f| f.residual.is_finite() && f.coefficients.validate(f.frequencies_hz.len()).is_ok());
+        if fit.is_none() {
+            // No fit of this record: an older one must not stand for it.
+            let old = dir.join("fit.json");
+            if old.exists() {
+                std::fs::remove_file(&old)
+                    .map_err(|e| Failure::io(anyhow::anyhow!("cannot remove {}: {e}", old.display())))?;
+            }
+            if !a.quiet {
+                println!(
+                    "  no fit.json: the record has no fundamental or is too short for Nh = {}",
+                    a.fit_nh
+                );
+            }
+        }
+        if let Some(fit) = fit {
             if !a.quiet {
                 println!(
                     "  fitted on p = {}, Nh = {}: {:.2} % of the vibration unexplained (fit.json)",

@@ -320,13 +320,16 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 agree[0].clone()
             } else {
                 let d = out.join("nh").join(format!("nh{nh}"));
-                agreement(
-                    &d.join("gchbm/solve.json"),
-                    &times[0],
-                    &d.join("compare/compare.json"),
-                    c.contact_dofs,
-                    nh,
-                )
+                Agreement {
+                    time_unexplained: agree[0].time_unexplained,
+                    ..agreement(
+                        &d.join("gchbm/solve.json"),
+                        &times[0],
+                        &d.join("compare/compare.json"),
+                        c.contact_dofs,
+                        nh,
+                    )
+                }
             }
         })
         .collect();

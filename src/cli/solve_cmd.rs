@@ -57,10 +57,14 @@ pub struct SolveArgs {
     warm: Option<PathBuf>,
     /// Start from a time integration's fit of its stationary record (the
     /// fit.json that `squeal integrate --out` writes): p is the record's
-    /// number of fundamentals, Newton on the harmonic balance from the fit,
-    /// then GCHBM (docs/method.md, "From a time integration"). μ defaults to
-    /// the integration's.
-    #[arg(long, value_name = "FIT", conflicts_with_all = ["eta", "warm"])]
+    /// number of fundamentals, the weakest one's growth rate is driven to 0
+    /// at its fitted amplitude, then GCHBM (docs/method.md, "From a time
+    /// integration"). μ defaults to the integration's.
+    #[arg(
+        long,
+        value_name = "FIT",
+        conflicts_with_all = ["eta", "warm", "modes", "select", "keep_unstable", "no_amplitude_control"]
+    )]
     from_fit: Option<PathBuf>,
     /// Write the results as JSON to FILE (default with --out: DIR/solve.json).
     #[arg(long, value_name = "FILE")]
@@ -302,6 +306,29 @@ pub fn run(a: SolveArgs) -> CmdResult {
         Some(path) => Some(read_warm(path, &settings)?.0),
         None => None,
     };
+    // A start of another model's dofs cannot be restricted to this one's.
+    let starts = [
+        a.warm.as_ref().zip(prev.as_ref()),
+        a.from_fit.as_ref().zip(fit.as_ref().map(|f| &f.0)),
+    ];
+    for (path, pv) in starts.into_iter().flatten() {
+        let n = pv.warm.coefficients.dofs();
+        if n != model.dofs() {
+            return Err(Failure::bad_input(anyhow::anyhow!(
+                "{}: [coefficients] has {n} dofs, the model {}\n  fix: give a solution or fit of this model",
+                path.display(),
+                model.dofs()
+            )));
+        }
+    }
+    if let (Some(path), Some((_, Some(fit_mu)))) = (&a.from_fit, &fit) {
+        if (fit_mu - mu).abs() > 1e-12 * fit_mu.abs().max(1.0) && !quiet {
+            println!(
+                "note: {} was integrated at μ = {fit_mu}; solving at μ = {mu} from it",
+                path.display()
+            );
+        }
+    }
     let (ss, warm, restart_reason) = match &fit {
         Some((f, _)) => (
             solve_from_record(&model, mu, &settings, &f.warm, &mut progress),

@@ -7,7 +7,7 @@
 //! growing perturbation (docs/method.md, "Tori"), but an integration started
 //! on the torus shows it as a new spectral line. The fit turns that record,
 //! with the new line as one more fundamental, into every dof's coefficients,
-//! which `squeal solve --warm` then solves exactly. How well the p
+//! which `squeal solve --from-fit` then solves exactly. How well the p
 //! fundamentals explain the record is the fit's residual: near 0 for a
 //! quasi-periodic record with those fundamentals, large for one that is not.
 
@@ -26,9 +26,9 @@ pub struct RecordFit {
 
 /// Fits the records `u[dof][sample]` (rate `fs`, first sample at t = 0) onto
 /// the harmonic set of order `nh` of the fundamentals `freqs_hz`; the
-/// residual is measured on `residual_dofs` (all dofs when empty). `None`
-/// when there is no fundamental or the record is shorter than the harmonic
-/// set has unknowns.
+/// residual is measured on `residual_dofs` (all dofs when empty; NaN when
+/// none of them is in the record). `None` when there is no fundamental or
+/// the record has fewer than 4 samples per unknown of one dof's fit.
 pub fn fit_record(
     u: &[Vec<f64>],
     fs: f64,
@@ -65,7 +65,13 @@ pub fn fit_record(
     Some(RecordFit {
         frequencies_hz: freqs_hz.to_vec(),
         coefficients,
-        residual: if total > 0.0 { (miss / total).sqrt() } else { 0.0 },
+        residual: if dofs.is_empty() {
+            f64::NAN
+        } else if total > 0.0 {
+            (miss / total).sqrt()
+        } else {
+            0.0
+        },
     })
 }
 
