@@ -365,6 +365,24 @@ fn a_solve_from_an_integrations_fit_finds_the_same_torus() {
             "--modes",
         ),
     ];
+    // Another Nh than the fit's is solved, with a note saying so.
+    let (code, text) = squeal(
+        &[
+            &["solve"][..],
+            &two,
+            &[
+                "--nh",
+                "4",
+                "--from-fit",
+                fit_s,
+                "--json",
+                again.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("fitted at Nh = 3; solving at --nh 4"), "{text}");
     for (args, phrase) in &refused {
         let (code, text) = squeal(&[&args[..], &["-q"]].concat());
         assert_eq!(code, 2, "{args:?}: {text}");

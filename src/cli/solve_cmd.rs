@@ -321,6 +321,26 @@ pub fn run(a: SolveArgs) -> CmdResult {
             )));
         }
     }
+    // What a fit says about itself beyond the solution-file fields.
+    if let (Some(path), false) = (&a.from_fit, quiet) {
+        let v: serde_json::Value = std::fs::read_to_string(path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
+        if let Some(nh) = v["nh"].as_u64().filter(|&nh| nh != settings.nh as u64) {
+            println!(
+                "note: {} was fitted at Nh = {nh}; solving at --nh {} (its rows are looked up by k, missing ones start at 0)",
+                path.display(),
+                settings.nh
+            );
+        }
+        if v["stationary"] == serde_json::Value::Bool(false) {
+            println!(
+                "note: the record of {} was not stationary: the fit is of a transient",
+                path.display()
+            );
+        }
+    }
     if let (Some(path), Some((_, Some(fit_mu)))) = (&a.from_fit, &fit) {
         if (fit_mu - mu).abs() > 1e-12 * fit_mu.abs().max(1.0) && !quiet {
             println!(
