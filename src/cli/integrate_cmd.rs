@@ -129,8 +129,8 @@ pub struct Signals {
 }
 
 /// `fit.json`: the stationary record fitted onto the harmonic set of its
-/// fundamentals, in the fields of a solution file that `squeal solve --warm`
-/// reads (docs/results.md).
+/// fundamentals, in the fields of a solution file that `squeal solve
+/// --from-fit` reads (docs/results.md).
 #[derive(Serialize)]
 struct FitFile<'a> {
     squeal_version: &'static str,
@@ -190,8 +190,8 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
     let from = match &a.from {
         None => None,
         Some(path) => {
-            let (prev, sol_mu) = super::solve_cmd::read_warm(path, &Default::default())?;
-            if let (Some(m), Some(s)) = (a.mu, sol_mu) {
+            let sol = super::solve_cmd::read_warm(path, &Default::default(), model.dofs())?;
+            if let (Some(m), Some(s)) = (a.mu, sol.mu) {
                 if (m - s).abs() > 1e-12 * s.abs().max(1.0) {
                     return Err(Failure::bad_input(anyhow::anyhow!(
                         "--mu {m}: {} was solved at μ = {s}\n  fix: omit --mu or give --mu {s}",
@@ -199,7 +199,7 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
                     )));
                 }
             }
-            Some((path, prev.warm, sol_mu))
+            Some((path, sol.previous.warm, sol.mu))
         }
     };
     let mu = a.mu.or(from.as_ref().and_then(|f| f.2)).unwrap_or(model.mu);
@@ -224,13 +224,9 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
                 .iter()
                 .map(|f| 2.0 * std::f64::consts::PI * f)
                 .collect();
+            // read_warm has checked the dofs against the model.
             on_steady_state(start, &sol.coefficients, &omega).ok_or_else(|| {
-                Failure::bad_input(anyhow::anyhow!(
-                    "{}: [coefficients] has {} dofs, the model {}\n  fix: give a solution of this model",
-                    path.display(),
-                    sol.coefficients.dofs(),
-                    model.dofs()
-                ))
+                Failure::bad_input(anyhow::anyhow!("{}: not a state of this model", path.display()))
             })?
         }
     };
@@ -370,46 +366,48 @@ pub fn run(a: IntegrateArgs) -> CmdResult {
         let nl = model.nonlinear_dof_list();
         let fit = fit_record(&run.u, run.fs, &summary.frequencies_hz, a.fit_nh, &nl)
             .filter(|f| f.residual.is_finite() && f.coefficients.validate(f.frequencies_hz.len()).is_ok());
-        if fit.is_none() {
-            // No fit of this record: an older one must not stand for it.
-            let old = dir.join("fit.json");
-            if old.exists() {
-                std::fs::remove_file(&old)
-                    .map_err(|e| Failure::io(anyhow::anyhow!("cannot remove {}: {e}", old.display())))?;
+        match fit {
+            None => {
+                // No fit of this record: an older one must not stand for it.
+                let old = dir.join("fit.json");
+                if old.exists() {
+                    std::fs::remove_file(&old)
+                        .map_err(|e| Failure::io(anyhow::anyhow!("cannot remove {}: {e}", old.display())))?;
+                }
+                if !a.quiet {
+                    println!(
+                        "  no fit.json: the record has no fundamental or is too short for Nh = {}",
+                        a.fit_nh
+                    );
+                }
             }
-            if !a.quiet {
-                println!(
-                    "  no fit.json: the record has no fundamental or is too short for Nh = {}",
-                    a.fit_nh
-                );
+            Some(fit) => {
+                if !a.quiet {
+                    println!(
+                        "  fitted on p = {}, Nh = {}: {:.2} % of the vibration unexplained (fit.json)",
+                        fit.frequencies_hz.len(),
+                        a.fit_nh,
+                        100.0 * fit.residual
+                    );
+                }
+                let file = FitFile {
+                    squeal_version: env!("CARGO_PKG_VERSION"),
+                    command: "integrate",
+                    source:
+                        "least-squares fit of the stationary record onto the harmonic set of its fundamentals",
+                    model: a.source.describe(),
+                    mu,
+                    p: fit.frequencies_hz.len(),
+                    nh: a.fit_nh,
+                    n_tau: default_n_tau(a.fit_nh),
+                    unstable_modes: freqs.len(),
+                    frequencies_hz: &fit.frequencies_hz,
+                    fit_residual: fit.residual,
+                    stationary: run.stationary,
+                    coefficients: &fit.coefficients,
+                };
+                write_result(None, Some(dir), "fit.json", &file)?;
             }
-        }
-        if let Some(fit) = fit {
-            if !a.quiet {
-                println!(
-                    "  fitted on p = {}, Nh = {}: {:.2} % of the vibration unexplained (fit.json)",
-                    fit.frequencies_hz.len(),
-                    a.fit_nh,
-                    100.0 * fit.residual
-                );
-            }
-            let file = FitFile {
-                squeal_version: env!("CARGO_PKG_VERSION"),
-                command: "integrate",
-                source:
-                    "least-squares fit of the stationary record onto the harmonic set of its fundamentals",
-                model: a.source.describe(),
-                mu,
-                p: fit.frequencies_hz.len(),
-                nh: a.fit_nh,
-                n_tau: default_n_tau(a.fit_nh),
-                unstable_modes: freqs.len(),
-                frequencies_hz: &fit.frequencies_hz,
-                fit_residual: fit.residual,
-                stationary: run.stationary,
-                coefficients: &fit.coefficients,
-            };
-            write_result(None, Some(dir), "fit.json", &file)?;
         }
         write_signals(dir, &run, &dofs)?;
         figures(dir, &run, &dofs, &summary).map_err(Failure::io)?;

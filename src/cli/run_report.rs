@@ -118,8 +118,17 @@ fn from_solution(ag: Agreement, t: &Value) -> FromSolution {
 /// the brake at μ = 0.25, 4 % of the main line) are reported, not failed.
 const IN_RESPONSE: f64 = 0.1;
 
-/// `t`: the time integration's integrate.json (Null when missing).
-fn agreement(gchbm: &Path, t: &Value, compare: &Path, contact_dofs: &[usize], nh: usize) -> Agreement {
+/// GCHBM's `gchbm` (solve.json) against the integration `t` (its
+/// integrate.json, Null when missing; `time_unexplained` from the fit.json
+/// beside it) and their comparison `compare`.
+fn agreement(
+    gchbm: &Path,
+    t: &Value,
+    time_unexplained: Option<f64>,
+    compare: &Path,
+    contact_dofs: &[usize],
+    nh: usize,
+) -> Agreement {
     let g = read_json(gchbm).unwrap_or(Value::Null);
     let c = read_json(compare).unwrap_or(Value::Null);
     let gchbm_hz = f64s(&g["frequencies_hz"]);
@@ -194,7 +203,7 @@ fn agreement(gchbm: &Path, t: &Value, compare: &Path, contact_dofs: &[usize], nh
         floquet_stable: serde_json::from_value::<Floquet>(g["stability"].clone())
             .ok()
             .and_then(|f| f.reported_stability(g["p"].as_u64().unwrap_or(0) as usize)),
-        time_unexplained: None,
+        time_unexplained,
     }
 }
 
@@ -283,32 +292,28 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
     let agree: Vec<Agreement> = (0..3)
         .map(|k| {
             let d = case_dir(k);
-            Agreement {
-                time_unexplained: unexplained(&time_dir(out, c.choice.mu[k])),
-                ..agreement(
-                    &d.join("gchbm/solve.json"),
-                    &times[k],
-                    &d.join("compare/compare.json"),
-                    c.contact_dofs,
-                    c.nh,
-                )
-            }
+            agreement(
+                &d.join("gchbm/solve.json"),
+                &times[k],
+                unexplained(&time_dir(out, c.choice.mu[k])),
+                &d.join("compare/compare.json"),
+                c.contact_dofs,
+                c.nh,
+            )
         })
         .collect();
     let from_rows: Vec<FromSolution> = (0..3)
         .filter_map(|k| {
             let t = read_json(&from_solution_dir(out, k).join("integrate.json"))?;
             let d = case_dir(k);
-            let ag = Agreement {
-                time_unexplained: unexplained(&from_solution_dir(out, k)),
-                ..agreement(
-                    &d.join("gchbm/solve.json"),
-                    &t,
-                    &d.join("compare_from_gchbm/compare.json"),
-                    c.contact_dofs,
-                    c.nh,
-                )
-            };
+            let ag = agreement(
+                &d.join("gchbm/solve.json"),
+                &t,
+                unexplained(&from_solution_dir(out, k)),
+                &d.join("compare_from_gchbm/compare.json"),
+                c.contact_dofs,
+                c.nh,
+            );
             Some(from_solution(ag, &t))
         })
         .collect();
@@ -320,16 +325,14 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 agree[0].clone()
             } else {
                 let d = out.join("nh").join(format!("nh{nh}"));
-                Agreement {
-                    time_unexplained: agree[0].time_unexplained,
-                    ..agreement(
-                        &d.join("gchbm/solve.json"),
-                        &times[0],
-                        &d.join("compare/compare.json"),
-                        c.contact_dofs,
-                        nh,
-                    )
-                }
+                agreement(
+                    &d.join("gchbm/solve.json"),
+                    &times[0],
+                    agree[0].time_unexplained,
+                    &d.join("compare/compare.json"),
+                    c.contact_dofs,
+                    nh,
+                )
             }
         })
         .collect();

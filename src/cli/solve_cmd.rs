@@ -180,11 +180,28 @@ struct WarmFile {
     converged: Option<bool>,
     #[serde(default)]
     status: Option<String>,
+    /// A fit.json's order and whether its record was stationary.
+    #[serde(default)]
+    nh: Option<usize>,
+    #[serde(default)]
+    stationary: Option<bool>,
 }
 
-/// The predictor from a solve.json or a sweep point file, and the μ it was
-/// solved at (when the file says).
-pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<(Previous, Option<f64>), Failure> {
+/// A solution file (solve.json, a sweep point or an integration's fit.json)
+/// read as a start.
+pub(super) struct SolutionFile {
+    pub previous: Previous,
+    /// The μ it was solved or integrated at, when the file says.
+    pub mu: Option<f64>,
+    /// Its harmonic order, when the file says (fit.json).
+    pub nh: Option<usize>,
+    /// Whether its record was stationary (fit.json).
+    pub stationary: Option<bool>,
+}
+
+/// Reads `path` as a start for a model of `dofs` dofs (a start of another
+/// model's dofs cannot be restricted to this one's).
+pub(super) fn read_warm(path: &std::path::Path, s: &Settings, dofs: usize) -> Result<SolutionFile, Failure> {
     let bad = |m: String| Failure::bad_input(anyhow::anyhow!("{}: {m}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let w: WarmFile = serde_json::from_str(&text).map_err(|e| {
@@ -204,8 +221,14 @@ pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<(Previou
     if w.frequencies_hz.is_empty() {
         return Err(bad("[frequencies_hz] must be positive".into()));
     }
-    Ok((
-        Previous {
+    if coefficients.dofs() != dofs {
+        return Err(bad(format!(
+            "[coefficients] has {} dofs, the model {dofs}\n  fix: give a solution or fit of this model",
+            coefficients.dofs()
+        )));
+    }
+    Ok(SolutionFile {
+        previous: Previous {
             warm: WarmStart {
                 coefficients,
                 frequencies_hz: w.frequencies_hz,
@@ -213,8 +236,10 @@ pub(super) fn read_warm(path: &std::path::Path, s: &Settings) -> Result<(Previou
             },
             unstable_modes: w.unstable_modes,
         },
-        w.mu,
-    ))
+        mu: w.mu,
+        nh: w.nh,
+        stationary: w.stationary,
+    })
 }
 
 /// The library's setup failure as a CLI failure.
@@ -292,10 +317,10 @@ pub fn run(a: SolveArgs) -> CmdResult {
     let model = a.source.load()?;
     let settings = a.solver.settings(&a.eta)?;
     let fit = match &a.from_fit {
-        Some(path) => Some(read_warm(path, &settings)?),
+        Some(path) => Some(read_warm(path, &settings, model.dofs())?),
         None => None,
     };
-    let mu = a.mu.or(fit.as_ref().and_then(|f| f.1)).unwrap_or(model.mu);
+    let mu = a.mu.or(fit.as_ref().and_then(|f| f.mu)).unwrap_or(model.mu);
     let quiet = a.quiet;
     let mut progress = |line: &str| {
         if !quiet {
@@ -303,46 +328,25 @@ pub fn run(a: SolveArgs) -> CmdResult {
         }
     };
     let prev = match &a.warm {
-        Some(path) => Some(read_warm(path, &settings)?.0),
+        Some(path) => Some(read_warm(path, &settings, model.dofs())?.previous),
         None => None,
     };
-    // A start of another model's dofs cannot be restricted to this one's.
-    let starts = [
-        a.warm.as_ref().zip(prev.as_ref()),
-        a.from_fit.as_ref().zip(fit.as_ref().map(|f| &f.0)),
-    ];
-    for (path, pv) in starts.into_iter().flatten() {
-        let n = pv.warm.coefficients.dofs();
-        if n != model.dofs() {
-            return Err(Failure::bad_input(anyhow::anyhow!(
-                "{}: [coefficients] has {n} dofs, the model {}\n  fix: give a solution or fit of this model",
-                path.display(),
-                model.dofs()
-            )));
-        }
-    }
     // What a fit says about itself beyond the solution-file fields.
-    if let (Some(path), false) = (&a.from_fit, quiet) {
-        let v: serde_json::Value = std::fs::read_to_string(path)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .unwrap_or_default();
-        if let Some(nh) = v["nh"].as_u64().filter(|&nh| nh != settings.nh as u64) {
+    if let (Some(path), Some(f), false) = (&a.from_fit, &fit, quiet) {
+        if let Some(nh) = f.nh.filter(|&nh| nh != settings.nh) {
             println!(
                 "note: {} was fitted at Nh = {nh}; solving at --nh {} (its rows are looked up by k, missing ones start at 0)",
                 path.display(),
                 settings.nh
             );
         }
-        if v["stationary"] == serde_json::Value::Bool(false) {
+        if f.stationary == Some(false) {
             println!(
                 "note: the record of {} was not stationary: the fit is of a transient",
                 path.display()
             );
         }
-    }
-    if let (Some(path), Some((_, Some(fit_mu)))) = (&a.from_fit, &fit) {
-        if (fit_mu - mu).abs() > 1e-12 * fit_mu.abs().max(1.0) && !quiet {
+        if let Some(fit_mu) = f.mu.filter(|m| (m - mu).abs() > 1e-12 * m.abs().max(1.0)) {
             println!(
                 "note: {} was integrated at μ = {fit_mu}; solving at μ = {mu} from it",
                 path.display()
@@ -350,8 +354,8 @@ pub fn run(a: SolveArgs) -> CmdResult {
         }
     }
     let (ss, warm, restart_reason) = match &fit {
-        Some((f, _)) => (
-            solve_from_record(&model, mu, &settings, &f.warm, &mut progress),
+        Some(f) => (
+            solve_from_record(&model, mu, &settings, &f.previous.warm, &mut progress),
             false,
             None,
         ),
