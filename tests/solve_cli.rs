@@ -389,3 +389,54 @@ fn a_solve_from_an_integrations_fit_finds_the_same_torus() {
         assert!(text.contains(phrase), "{args:?}: no `{phrase}` in {text}");
     }
 }
+
+/// `--no-torus-hill` skips Hill's method on a torus only: the two-mode torus
+/// at μ = 0.2 is the same to round-off without its exponents, and a cycle
+/// (Hoffmann) keeps its own.
+#[test]
+fn no_torus_hill_drops_only_the_torus_exponents() {
+    let dir = tempfile::tempdir().unwrap();
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let mut files = Vec::new();
+    for (name, example, mu, extra) in [
+        ("with", "two-mode", "0.2", &[][..]),
+        ("without", "two-mode", "0.2", &["--no-torus-hill"][..]),
+        (
+            "cycle",
+            "hoffmann",
+            "0.21",
+            &["--no-torus-hill", "--set", "knl=5e9"][..],
+        ),
+    ] {
+        let f = dir.path().join(format!("{name}.json"));
+        let (code, text) = squeal(
+            &[
+                &["solve", "--example", example, "--mu", mu, "--nh", "3"][..],
+                extra,
+                &["--json", f.to_str().unwrap(), "-q"],
+            ]
+            .concat(),
+        );
+        assert_eq!(code, 0, "{name}: {text}");
+        files.push(read(&f));
+    }
+    let (with, without, cycle) = (&files[0], &files[1], &files[2]);
+    assert_eq!((with["p"].as_u64(), without["p"].as_u64()), (Some(2), Some(2)));
+    assert!(with["stability"]["exponents"]
+        .as_array()
+        .is_some_and(|e| !e.is_empty()));
+    assert!(without["stability"].is_null(), "{}", without["stability"]);
+    for j in 0..2 {
+        let (a, b) = (
+            with["frequencies_hz"][j].as_f64().unwrap(),
+            without["frequencies_hz"][j].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() <= 1e-12 * a, "fundamental {j}: {a} vs {b}");
+    }
+    assert_eq!(cycle["p"], 1);
+    assert!(cycle["stability"]["exponents"]
+        .as_array()
+        .is_some_and(|e| !e.is_empty()));
+}

@@ -135,6 +135,9 @@ fn van_der_pol_period_and_amplitude() {
     let sys = van_der_pol(1.0, &[1.0]);
     for (method, tol_t, tol_x) in [(Method::RungeKutta, 1e-7, 1e-6), (Method::Implicit, 2e-6, 2e-6)] {
         let run = integrate(&sys, &[0.0], &[0.5], &[0.0], &vdp_opts(method), &mut |_| {}).unwrap();
+        // Run to the end (fixed_end), the last two 40 s windows are on the
+        // limit cycle: the record is reported stationary.
+        assert!(run.stationary, "{method:?}: envelope {:?}", run.envelope);
         let x = &run.u[0];
         let (zc, peaks) = crossings_and_peaks(x, run.fs);
         let n = zc.len();
@@ -190,6 +193,8 @@ fn integrators_agree_on_the_contact_model() {
     let rk = integrate(&sys, &st.u, &u0, &v0, &opt, &mut |_| {}).unwrap();
     opt.method = Method::Implicit;
     let ga = integrate(&sys, &st.u, &u0, &v0, &opt, &mut |_| {}).unwrap();
+    // Still growing at the fixed end: not stationary.
+    assert!(!rk.stationary && !ga.stationary, "{:?}", rk.envelope);
     // Vibration grew by orders of magnitude and into the nonlinear range.
     let dev = |u: &[f64]| {
         u.iter()

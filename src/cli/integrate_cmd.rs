@@ -52,7 +52,8 @@ pub struct IntegrateArgs {
     /// Spectral radius at infinity of the implicit scheme, in [0, 1].
     #[arg(long, default_value_t = 1.0)]
     rho_inf: f64,
-    /// Integrate exactly to --t-end, without the stationarity stop.
+    /// Integrate exactly to --t-end, without the stationarity stop ("stationary"
+    /// then says whether the last windows pass the test).
     #[arg(long)]
     fixed_end: bool,
     /// Amplitude [m] of the initial perturbation along the unstable modes

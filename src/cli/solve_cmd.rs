@@ -121,6 +121,12 @@ pub struct SolverArgs {
     /// Newton that first brings the start to the steady state.
     #[arg(long)]
     no_amplitude_control: bool,
+    /// No Hill's method on a torus (p ≥ 2; a cycle always has it). On the
+    /// brake its verdict is not conclusive and it costs most of a torus solve
+    /// (16 of 17 s at Nh = 5); `squeal run` passes this and checks each case
+    /// by integrating from its solution instead.
+    #[arg(long)]
+    no_torus_hill: bool,
 }
 
 impl SolverArgs {
@@ -159,6 +165,7 @@ impl SolverArgs {
             amplitude_control: !self.no_amplitude_control,
             resolution_check: !self.no_refine,
             pass_unstable: !self.keep_unstable,
+            torus_hill: !self.no_torus_hill,
         })
     }
 

@@ -21,7 +21,8 @@
 //! 7. the Floquet exponents by Hill's method on every dof
 //!    ([`crate::stability::floquet`]) when the eigenproblem is at most
 //!    [`MAX_HILL_SIZE`], else on the largest modal basis within that size
-//!    ([`hill_modal`]); for a torus they are reported, not acted on (Hill's
+//!    ([`hill_modal`]); for a torus they are computed only with
+//!    `Settings::torus_hill`, and then reported, not acted on (Hill's
 //!    accuracy on the brake's tori is tens of 1/s). An unstable cycle is not
 //!    what a brake settles on:
 //!    the growing-cycle family is then continued beyond it
@@ -101,6 +102,11 @@ pub struct Settings {
     pub resolution_check: bool,
     /// Pass Floquet-unstable cycles on to the next one (step 7 above).
     pub pass_unstable: bool,
+    /// Hill's method on a torus too (step 7 above; a cycle always has it).
+    /// On the brake it is not conclusive (its trivial exponents are tens of
+    /// 1/s off zero) and it is most of a torus's cost: 16 of 17 s of a warm
+    /// Nh = 5 torus solve.
+    pub torus_hill: bool,
 }
 
 impl Default for Settings {
@@ -118,6 +124,7 @@ impl Default for Settings {
             amplitude_control: true,
             resolution_check: true,
             pass_unstable: true,
+            torus_hill: true,
         }
     }
 }
@@ -908,7 +915,7 @@ impl<'a> Finish<'a> {
         let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
         // Cycles and tori alike; a torus's verdict is reported, not acted on
         // (on the brake Hill's accuracy, `trivial_error`, is tens of 1/s).
-        let stability = if sol.converged {
+        let stability = if sol.converged && (p == 1 || s.torus_hill) {
             floquet_of_solution(&pr.sys, s.nh, &coefficients, &sol.omega)
         } else {
             None

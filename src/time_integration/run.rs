@@ -62,7 +62,8 @@ pub struct State {
 pub struct Run {
     pub initial: State,
     pub last: State,
-    /// Whether the stationarity test passed (false: stopped at `t_end`).
+    /// Whether the stationarity test passed: at the stop, or with
+    /// `fixed_end` over the last windows (false: stopped at `t_end` unsettled).
     pub stationary: bool,
     /// Start of the recorded stationary stretch [s].
     pub t_steady: f64,
@@ -327,6 +328,11 @@ pub fn integrate(
         }
     }
     progress(t_last);
+    // Run to the end: the same test on the last windows says whether the
+    // record is stationary.
+    if opt.fixed_end {
+        stationary = mon.stationary(opt.stationary_windows, opt.stationary_tol);
+    }
     let (u, v) = record.unroll(u_ref);
     let t_steady = t_last - (record.len.saturating_sub(1)) as f64 * dt_s;
     let last = State {
