@@ -228,13 +228,13 @@ fn built_in_case_keeps_its_calibrated_coalescence_pattern() {
     let onsets: Vec<_> = r.hopf.iter().filter(|h| h.kind == Crossing::Onset).collect();
     assert!(onsets.len() >= 2, "{:?}", r.hopf);
     let (h1, h2) = (onsets[0], onsets[1]);
-    // Documented values (docs/fe-model.md): 0.228 @ 1290.6 Hz and 0.236 @ 856.3 Hz.
+    // Documented values (docs/fe-model.md): 0.232 @ 1290.4 Hz and 0.253 @ 856.4 Hz.
     assert!(
-        (h1.mu - 0.228).abs() < 0.01 && (h1.frequency_hz - 1290.6).abs() < 0.01 * 1290.6,
+        (h1.mu - 0.232).abs() < 0.005 && (h1.frequency_hz - 1290.4).abs() < 0.01 * 1290.4,
         "{h1:?}"
     );
     assert!(
-        (h2.mu - 0.236).abs() < 0.01 && (h2.frequency_hz - 856.3).abs() < 0.01 * 856.3,
+        (h2.mu - 0.253).abs() < 0.005 && (h2.frequency_hz - 856.4).abs() < 0.01 * 856.4,
         "{h2:?}"
     );
     let last = r

@@ -107,10 +107,11 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
     for a in s["agreement"].as_array().unwrap() {
         assert_eq!(a["converged"], true, "{a}");
         assert_eq!(a["p"], 2, "{a}");
-        // The implicit integration at 48 steps per period shortens periods by
-        // ≈ (2π/48)²/12 = 1.4e-3; the fundamentals agree well inside 1 %.
+        // The implicit integration at 96 steps per period shortens periods by
+        // ≈ (2π/96)²/12 = 3.6e-4; the fundamentals agree well inside 1 %.
         let fe = a["frequency_error"].as_f64().unwrap();
         assert!(fe < 0.01, "{a}");
+        assert!(a["start_iterations"].is_u64(), "{a}");
         assert!(a["unmatched_time_hz"].as_array().unwrap().is_empty(), "{a}");
         assert!(a["peak_error"].as_f64().unwrap().is_finite(), "{a}");
     }
@@ -131,6 +132,25 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
         .map(|a| a["nh"].as_u64().unwrap())
         .collect();
     assert_eq!(nh, [2, 3]);
+    // Every integration runs to the end; the sweep and every solve skip
+    // Hill on tori (the integrations from the solutions check them).
+    let steps = s["steps"].as_array().unwrap();
+    let has = |st: &serde_json::Value, flag: &str| st["args"].as_array().unwrap().iter().any(|x| x == flag);
+    let mut kinds = [0; 3];
+    for st in steps {
+        match st["args"][0].as_str().unwrap() {
+            "integrate" => {
+                assert!(has(st, "--fixed-end"), "{st}");
+                kinds[0] += 1;
+            }
+            "solve" | "sweep" => {
+                assert!(has(st, "--no-torus-hill"), "{st}");
+                kinds[1] += 1;
+            }
+            _ => kinds[2] += 1,
+        }
+    }
+    assert_eq!(kinds[..2], [6, 6], "{kinds:?}");
 
     // An existing study is not overwritten.
     let (code, text) = run(&args(&full));

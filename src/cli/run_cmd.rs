@@ -5,7 +5,7 @@
 //!
 //! Each step writes into its own folder and, once it has finished, a record
 //! `steps/NAME.json` (atomically); `--resume` skips the steps that have one,
-//! and the μ sweep resumes inside itself. The time integrations run on two
+//! and the μ sweep resumes inside itself. The time integrations run on three
 //! threads of their own beside the GCHBM steps.
 
 use std::path::{Path, PathBuf};
@@ -20,7 +20,6 @@ use squeal::study::{choose_cases, CaseChoice, SweepPoint};
 
 use super::output::write_json;
 use super::run_report::{write_report, ReportInput};
-use super::stability_cmd::parse_grid;
 use super::{dispatch, CmdResult, Failure, EXIT_NOT_CONVERGED};
 
 /// Threads that run the time integrations: one per case, so that all three
@@ -55,8 +54,11 @@ pub struct RunArgs {
     /// The three study μ (default: chosen like the paper's Table 3, see docs/study.md).
     #[arg(long, value_delimiter = ',', value_name = "MU")]
     cases: Vec<f64>,
-    /// Harmonic order of the study cases and the sweep.
-    #[arg(long, default_value_t = 3)]
+    /// Harmonic order of the study cases and the sweep. At case 1 on the
+    /// brake the paper's Nh = 3 leaves the contact peaks 5.4 % off the time
+    /// integration (their non-smooth peaks need higher harmonics), Nh = 5
+    /// 3.2 % (docs/study.md).
+    #[arg(long, default_value_t = 5)]
     nh: usize,
     /// Harmonic orders of the harmonic-number study at case 1.
     #[arg(long, value_delimiter = ',', default_value = "2,3,5")]
@@ -65,15 +67,15 @@ pub struct RunArgs {
     #[arg(long, default_value = "gaps")]
     condense: String,
     /// Time steps per period of the highest unstable mode (implicit generalized-α).
-    /// On the brake's torus at μ = 0.29, 48 steps left the RMS at the small
-    /// contact dofs 14–18 % off GCHBM's and 72 steps 2–3.4 % (docs/study.md).
-    #[arg(long, default_value_t = 72)]
+    /// On the brake's case-2 torus the contact peaks were 5.7 % off GCHBM's
+    /// with 72 steps, 2.7 % with 96 and 4.0 % with 128 (docs/study.md).
+    #[arg(long, default_value_t = 96)]
     steps_per_period: usize,
-    /// Cap on the simulated time of each time integration, in periods of the
-    /// lowest unstable mode (the integration stops earlier once stationary).
-    /// Longer is not safer on the brake: integrated for 7 s at 72 steps per
-    /// period, μ = 0.33 left the torus for a second, large-amplitude state
-    /// (docs/study.md).
+    /// Simulated time of each integration from the equilibrium, in periods of
+    /// the lowest unstable mode, always to the end: on the brake the single
+    /// cycle holds its envelope to 1 % for over a second before the torus
+    /// grows out of it (at μ = 0.28 from 1.7 to 2.2 s), which the
+    /// stationarity stop of `squeal integrate` took for the steady state.
     #[arg(long, default_value_t = 3000.0)]
     periods: f64,
     #[arg(long, short)]
@@ -257,9 +259,10 @@ impl Cea {
 }
 
 /// Periods of the lowest unstable mode integrated from a case's own GCHBM
-/// solution (1.17 s on the brake), always to the end: at μ = 0.33 the
-/// brake's torus grew a third line within 0.7 s and its envelope jumped at
-/// 0.6 s (96 steps per period); a slower departure is not resolved.
+/// solution (1.17 s on the brake), always to the end: with the paper's
+/// β = 6.1 the brake's torus at μ = 0.33 grew a third line within 0.7 s and
+/// its envelope jumped at 0.6 s (96 steps per period); a slower departure is
+/// not resolved.
 pub(super) const FROM_SOLUTION_PERIODS: f64 = 1000.0;
 
 /// Where the integration from case k's GCHBM solution is written.
@@ -269,7 +272,7 @@ pub(super) fn from_solution_dir(out: &Path, k: usize) -> PathBuf {
 
 /// The arguments of a time integration at μ: from the perturbed equilibrium
 /// over `--periods`, or from a GCHBM solution over
-/// [`FROM_SOLUTION_PERIODS`].
+/// [`FROM_SOLUTION_PERIODS`], both to the end (no stationarity stop).
 fn integrate_args(
     model: &str,
     mu: f64,
@@ -305,8 +308,9 @@ fn integrate_args(
         ]);
     }
     if let Some(sol) = from {
-        args.extend([s("--from"), p(sol), s("--fixed-end")]);
+        args.extend([s("--from"), p(sol)]);
     }
+    args.push(s("--fixed-end"));
     args.extend([s("--out"), p(dir), s("-q")]);
     args
 }
@@ -324,6 +328,7 @@ fn solve_args(model: &str, mu: f64, nh: usize, a: &RunArgs, dir: &Path, warm: Op
         s("--out"),
         p(dir),
         s("-q"),
+        s("--no-torus-hill"),
     ];
     if let Some(w) = warm {
         v.extend([s("--warm"), p(w)]);
@@ -348,9 +353,10 @@ pub(super) fn time_dir(out: &Path, mu: f64) -> PathBuf {
 }
 
 /// The default sweep grid: six points 0.02 apart from the first onset
-/// (rounded up to 0.01). The paper swept to μ = 0.6; on our brake the points
-/// beyond μ ≈ 0.33 need a torus that does not converge (docs/study.md), and
-/// each such failure costs minutes, so the default stops before.
+/// (rounded up to 0.01). The paper swept to μ = 0.6; on our brake (with the
+/// paper's β = 6.1, seventh session) the torus did not converge beyond
+/// μ ≈ 0.39 (docs/study.md), and each such failure costs minutes, so the
+/// default stops well before.
 fn default_sweep(cea: &Cea) -> Option<String> {
     let first = cea.onsets().first()?.0;
     let start = (first / 0.01).floor() * 0.01 + 0.01;
@@ -501,8 +507,9 @@ pub fn run(a: RunArgs) -> CmdResult {
         .collect();
     drop(done_tx);
     let case_dir = |k: usize| out.join(format!("case{}", k + 1));
-    // Time integrations by μ: the given cases at once, else case 1's μ (the
-    // first sweep grid point past the second onset) before the sweep starts.
+    // Time integrations by μ: the given cases at once, else once the sweep
+    // has chosen them (case 1 needs the sweep's number of modes at each point,
+    // so no integration is started on a guess).
     let grid = a
         .sweep_mu
         .clone()
@@ -520,11 +527,6 @@ pub fn run(a: RunArgs) -> CmdResult {
     };
     if a.cases.len() == 3 {
         for &mu in &a.cases {
-            send(mu, &mut sent);
-        }
-    } else if let Ok(g) = parse_grid(&grid) {
-        let h2 = onsets.get(1).or(onsets.first()).map_or(f64::INFINITY, |o| o.0);
-        if let Some(&mu) = g.iter().find(|&&m| m > h2) {
             send(mu, &mut sent);
         }
     }
@@ -547,6 +549,7 @@ pub fn run(a: RunArgs) -> CmdResult {
             p(&sweep_dir),
             s("--resume"),
             s("-q"),
+            s("--no-torus-hill"),
         ],
         "main",
     )?);

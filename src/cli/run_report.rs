@@ -55,6 +55,11 @@ struct Agreement {
     time_wall_s: f64,
     time_stationary: bool,
     iterations: usize,
+    /// Newton steps of the amplitude-controlled start of the solution's own
+    /// p (on the brake the torus start) before the GCHBM iterations, summed
+    /// over its amplitude steps; the build-up of each mode's cycle before it
+    /// is not counted.
+    start_iterations: usize,
     floquet_stable: Option<bool>,
     /// The part of the time integration's stationary record that its own
     /// fundamentals do not explain (its fit.json: least squares on their
@@ -63,6 +68,21 @@ struct Agreement {
     /// harmonic balance can then agree with.
     time_unexplained: Option<f64>,
     pass: bool,
+}
+
+impl Agreement {
+    /// The GCHBM iterations, with the amplitude-controlled start's Newton
+    /// steps before them when it had any.
+    fn iterations_text(&self) -> String {
+        if self.start_iterations > 0 {
+            format!(
+                "{} (after {} Newton steps of the amplitude-controlled start)",
+                self.iterations, self.start_iterations
+            )
+        } else {
+            s(self.iterations)
+        }
+    }
 }
 
 /// `fit_residual` of the fit.json beside an integrate.json in `dir`.
@@ -200,6 +220,14 @@ fn agreement(
         time_wall_s: t["wall_time_s"].as_f64().unwrap_or(f64::NAN),
         time_stationary: t["stationary"].as_bool() == Some(true),
         iterations: g["iterations"].as_u64().unwrap_or(0) as usize,
+        start_iterations: g["amplitude_control"]["steps"]
+            .as_array()
+            .map(|st| {
+                st.iter()
+                    .filter_map(|x| x["inner_iterations"].as_u64())
+                    .sum::<u64>() as usize
+            })
+            .unwrap_or(0),
         floquet_stable: serde_json::from_value::<Floquet>(g["stability"].clone())
             .ok()
             .and_then(|f| f.reported_stability(g["p"].as_u64().unwrap_or(0) as usize)),
@@ -408,7 +436,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
     rows.push(vec![
         "GCHBM iterations, case 1".into(),
         s(paper::ITERATIONS),
-        s(agree[0].iterations),
+        agree[0].iterations_text(),
     ]);
     let warm: Vec<f64> = c.sweep["points"]
         .as_array()
@@ -664,7 +692,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                     "GCHBM: p = {}, f = {} Hz, {} iterations, {:.1} s; {}. Time integration: f = {} Hz, {:.1} s{}.",
                     ag.p,
                     hz_list(&ag.gchbm_hz),
-                    ag.iterations,
+                    ag.iterations_text(),
                     ag.gchbm_wall_s,
                     v["selection"].as_str().unwrap_or(""),
                     hz_list(&ag.time_hz),
@@ -767,7 +795,7 @@ pub(super) fn write_report(c: &ReportInput) -> Result<String, Failure> {
                 hz_list(&ag.gchbm_hz),
                 pct(ag.frequency_error),
                 pct(ag.peak_error),
-                s(ag.iterations),
+                ag.iterations_text(),
                 format!("{:.1}", ag.gchbm_wall_s),
             ]
         })

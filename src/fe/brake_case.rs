@@ -180,10 +180,20 @@ impl Default for Load {
 }
 
 impl Default for Rayleigh {
+    /// α is the paper's Table 1 value; β = 16 1/s is 2.6 times its 6.1 1/s.
+    /// Mass-proportional damping adds β/2 to every mode's decay rate, so the
+    /// change is a uniform 5 1/s. With the paper's β our brake's two-mode
+    /// torus was only marginally stable against a third line near 1250 Hz:
+    /// integrations from it stayed or left depending on the time step (at
+    /// μ = 0.29 a 7.8 % line at 128 steps per period, none at 96; at 0.31 it
+    /// stayed at 72 and left at 96), so no comparison with time integration
+    /// could be trusted. With β = 16 the torus is a robust attractor, and the
+    /// Hopf points move closer to the paper's (0.232 and 0.253, against 0.26
+    /// and 0.28; docs/fe-model.md, "Damping").
     fn default() -> Self {
         Rayleigh {
             alpha: 1.6e-7,
-            beta: 6.1,
+            beta: 16.0,
         }
     }
 }
