@@ -74,8 +74,9 @@ pub struct RunArgs {
     /// Simulated time of each integration from the equilibrium, in periods of
     /// the lowest unstable mode, always to the end: on the brake the single
     /// cycle holds its envelope to 1 % for over a second before the torus
-    /// grows out of it (at μ = 0.28 from 1.7 to 2.2 s), which the
-    /// stationarity stop of `squeal integrate` took for the steady state.
+    /// grows out of it (at μ = 0.28 the cycle from 0.35 to 1.7 s, the torus
+    /// settled by 2.2 s), which the stationarity stop of `squeal integrate`
+    /// took for the steady state.
     #[arg(long, default_value_t = 3000.0)]
     periods: f64,
     #[arg(long, short)]
