@@ -1185,35 +1185,54 @@ pub fn solve_warm(
     warm: &WarmStart,
     progress: &mut dyn FnMut(&str),
 ) -> Result<SteadyState, SetupError> {
+    from_start_file(model, mu, s, warm, |fin, wp| {
+        let WarmProblem {
+            mut prob,
+            mut modes,
+            start,
+        } = wp;
+        let sol = solve_saying(
+            &mut *prob,
+            &start,
+            s,
+            &format!("at μ = {mu} from the previous point"),
+            progress,
+        );
+        let mut ss = fin.run(prob, start, sol, progress)?;
+        if let Some((note, m2, torus)) = torus_from_cycle(fin, &ss, &modes[0], progress)? {
+            ss = torus;
+            ss.selection = note;
+            modes.push(m2);
+        }
+        ss.modes = modes;
+        Ok(ss)
+    })
+}
+
+/// The frame shared by the solves from a start file ([`solve_warm`],
+/// [`solve_from_record`]): the clock and stage times, the prepared system,
+/// the [`warm_problem`] and the [`Finish`] at the file's Nτ, handed to
+/// `body`; then μ and the timings on its result. A function taking the body
+/// because the problem borrows the prepared system made here.
+fn from_start_file(
+    model: &Model,
+    mu: f64,
+    s: &Settings,
+    file: &WarmStart,
+    body: impl FnOnce(&Finish, WarmProblem) -> Result<SteadyState, SetupError>,
+) -> Result<SteadyState, SetupError> {
     let clock = Instant::now();
     let stages0 = crate::profile::snapshot();
     let pr = prepare(model, mu, s)?;
-    let WarmProblem {
-        mut prob,
-        mut modes,
-        start,
-    } = warm_problem(&pr, model, s, warm)?;
-    let sol = solve_saying(
-        &mut *prob,
-        &start,
-        s,
-        &format!("at μ = {mu} from the previous point"),
-        progress,
-    );
+    let wp = warm_problem(&pr, model, s, file)?;
     let fin = Finish {
         model,
         pr: &pr,
         s,
-        n_tau: warm.n_tau,
+        n_tau: file.n_tau,
     };
-    let mut ss = fin.run(prob, start, sol, progress)?;
-    if let Some((note, m2, torus)) = torus_from_cycle(&fin, &ss, &modes[0], progress)? {
-        ss = torus;
-        ss.selection = note;
-        modes.push(m2);
-    }
+    let mut ss = body(&fin, wp)?;
     ss.mu = mu;
-    ss.modes = modes;
     ss.wall_time_s = clock.elapsed().as_secs_f64();
     ss.stage_times = crate::profile::snapshot().since(&stages0);
     Ok(ss)
@@ -1297,73 +1316,63 @@ pub fn solve_from_record(
     fit: &WarmStart,
     progress: &mut dyn FnMut(&str),
 ) -> Result<SteadyState, SetupError> {
-    let clock = Instant::now();
-    let stages0 = crate::profile::snapshot();
-    let pr = prepare(model, mu, s)?;
-    let WarmProblem {
-        mut prob,
-        modes,
-        start,
-    } = warm_problem(&pr, model, s, fit)?;
-    // The weakest fundamental (the perturbation that grew on the solution
-    // the integration started from) is held at the fit's amplitude with its
-    // growth rate σⱼ in place of the amplitude, the others free at σ = 0, and
-    // σⱼ(Aⱼ) = 0 is searched, as for a torus from a cycle: this excludes the
-    // solution with that fundamental's harmonics at zero, which GCHBM and a
-    // plain Newton from a fit of the brake's μ = 0.25 record both reached.
-    // Should that fail, every amplitude is held and stepped together.
-    let opts = AmplitudeOptions {
-        initial_fraction: 1.0,
-        ..Default::default()
-    };
-    let amps = fit.coefficients.fundamental_amplitudes();
-    let weakest = (0..amps.len())
-        .min_by(|&a, &b| amps[a].total_cmp(&amps[b]))
-        .unwrap_or(0);
-    let one = if amps.len() >= 2 {
-        let ac = settle_one_amplitude(&mut *prob, &start, weakest, &opts);
-        progress(&format!(
-            "amplitude control of fundamental {} from the record's fit at μ = {mu}: {}",
-            weakest + 1,
-            ac.summary()
-        ));
-        Some(ac).filter(|ac| ac.converged)
-    } else {
-        None
-    };
-    let ac = match one {
-        Some(ac) => ac,
-        None => {
-            let all = amplitude_controlled(&mut *prob, &start, &opts);
+    from_start_file(model, mu, s, fit, |fin, wp| {
+        let WarmProblem {
+            mut prob,
+            modes,
+            start,
+        } = wp;
+        // The weakest fundamental (the perturbation that grew on the solution
+        // the integration started from) is held at the fit's amplitude with its
+        // growth rate σⱼ in place of the amplitude, the others free at σ = 0, and
+        // σⱼ(Aⱼ) = 0 is searched, as for a torus from a cycle: this excludes the
+        // solution with that fundamental's harmonics at zero, which GCHBM and a
+        // plain Newton from a fit of the brake's μ = 0.25 record both reached.
+        // Should that fail, every amplitude is held and stepped together.
+        let opts = AmplitudeOptions {
+            initial_fraction: 1.0,
+            ..Default::default()
+        };
+        let amps = fit.coefficients.fundamental_amplitudes();
+        let weakest = (0..amps.len())
+            .min_by(|&a, &b| amps[a].total_cmp(&amps[b]))
+            .unwrap_or(0);
+        let one = if amps.len() >= 2 {
+            let ac = settle_one_amplitude(&mut *prob, &start, weakest, &opts);
             progress(&format!(
-                "amplitude control from the record's fit at μ = {mu}: {}",
-                all.summary()
+                "amplitude control of fundamental {} from the record's fit at μ = {mu}: {}",
+                weakest + 1,
+                ac.summary()
             ));
-            all
-        }
-    };
-    let from = if ac.converged { ac.start.clone() } else { start };
-    let sol = solve_saying(&mut *prob, &from, s, &format!("at μ = {mu} from there"), progress);
-    let fin = Finish {
-        model,
-        pr: &pr,
-        s,
-        n_tau: fit.n_tau,
-    };
-    let mut ss = fin.run(prob, from, sol, progress)?;
-    ss.amplitude = Some(ac);
-    ss.mu = mu;
-    ss.modes = modes;
-    ss.selection = format!(
-        "p = {}: the fundamentals of a time integration's stationary record ({} Hz), from its fit by amplitude control and GCHBM",
-        fit.frequencies_hz.len(),
-        fit.frequencies_hz
-            .iter()
-            .map(|f| format!("{f:.2}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    ss.wall_time_s = clock.elapsed().as_secs_f64();
-    ss.stage_times = crate::profile::snapshot().since(&stages0);
-    Ok(ss)
+            Some(ac).filter(|ac| ac.converged)
+        } else {
+            None
+        };
+        let ac = match one {
+            Some(ac) => ac,
+            None => {
+                let all = amplitude_controlled(&mut *prob, &start, &opts);
+                progress(&format!(
+                    "amplitude control from the record's fit at μ = {mu}: {}",
+                    all.summary()
+                ));
+                all
+            }
+        };
+        let from = if ac.converged { ac.start.clone() } else { start };
+        let sol = solve_saying(&mut *prob, &from, s, &format!("at μ = {mu} from there"), progress);
+        let mut ss = fin.run(prob, from, sol, progress)?;
+        ss.amplitude = Some(ac);
+        ss.modes = modes;
+        ss.selection = format!(
+            "p = {}: the fundamentals of a time integration's stationary record ({} Hz), from its fit by amplitude control and GCHBM",
+            fit.frequencies_hz.len(),
+            fit.frequencies_hz
+                .iter()
+                .map(|f| format!("{f:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        Ok(ss)
+    })
 }
