@@ -9,9 +9,9 @@ use std::time::Instant;
 
 use squeal::fe::brake::build;
 use squeal::fe::brake_case::BrakeCase;
+use squeal::harmonic_balance::floquet::hill_modal;
 use squeal::harmonic_balance::steady_state::{solve_steady_state, Condensation, Settings};
-use squeal::stability::floquet::hill_modal;
-use squeal::time_integration::SecondOrderSystem;
+use squeal::system::SecondOrderSystem;
 
 fn main() {
     let mu: f64 = std::env::args().nth(1).map_or(0.29, |s| s.parse().unwrap());

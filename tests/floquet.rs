@@ -5,14 +5,15 @@
 //! Hill's method on a torus, whose exponents on uncoupled oscillators are
 //! those of its cycles.
 
+use squeal::harmonic_balance::floquet::{hill, monodromy, Floquet};
 use squeal::harmonic_balance::steady_state::full_coefficients;
 use squeal::harmonic_balance::steady_state::{solve_steady_state, ModeChoice, Settings};
+use squeal::harmonic_balance::test_problems::solve_oscillator;
 use squeal::harmonic_balance::HbProblem;
 use squeal::model::examples::HoffmannParams;
 use squeal::model::Model;
-use squeal::stability::floquet::{hill, monodromy, Floquet};
-use squeal::test_problems::{solve_oscillator, van_der_pol};
-use squeal::time_integration::SecondOrderSystem;
+use squeal::system::SecondOrderSystem;
+use squeal::test_problems::van_der_pol;
 
 fn state_at_zero(c: &squeal::harmonic_balance::Coefficients, omega: f64) -> (Vec<f64>, Vec<f64>) {
     let n = c.dofs();
@@ -81,7 +82,7 @@ fn both(model: &Model, mu: f64, nh: usize, eta: Option<Vec<f64>>) -> (Floquet, F
 /// exactly (⟨x²⟩ from the coefficients by Parseval). Both methods.
 #[test]
 fn van_der_pol_exponent_is_the_mean_of_the_negative_damping() {
-    use squeal::harmonic_balance::initialization::unstable_modes;
+    use squeal::harmonic_balance::initialization::unstable_start_modes as unstable_modes;
     use squeal::harmonic_balance::steady_state::full_coefficients;
     use squeal::harmonic_balance::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem};
     for eps in [0.1, 0.5, 1.0] {
@@ -181,7 +182,7 @@ fn stability_tells_the_coexisting_cycles_of_a_generated_pad_apart() {
 /// basis of the two-mode model (7 dofs) the squeal exponents persist.
 #[test]
 fn modal_hill_on_a_complete_basis_is_the_full_hill() {
-    use squeal::stability::floquet::hill_modal;
+    use squeal::harmonic_balance::floquet::hill_modal;
     let model = squeal::model::examples::two_mode();
     let mu = 0.155;
     let s = Settings {
@@ -274,7 +275,7 @@ fn torus_exponents_are_the_union_of_its_uncoupled_cycles() {
 /// gives the full one's exponents; the solve's own report is the full one.
 #[test]
 fn torus_hill_on_a_complete_modal_basis_is_the_full_one() {
-    use squeal::stability::floquet::hill_modal;
+    use squeal::harmonic_balance::floquet::hill_modal;
     let model = squeal::model::examples::two_mode();
     let mu = 0.2;
     let s = Settings {

@@ -21,7 +21,8 @@ use common::squeal;
 
 use squeal::model::format::write_model;
 use squeal::model::Model;
-use squeal::test_problems::{coupled_pads, onset, random_hoffmann, SplitMix};
+use squeal::stability::generated::onset;
+use squeal::test_problems::{coupled_pads, random_hoffmann, SplitMix};
 
 struct Case {
     name: String,

@@ -1,17 +1,17 @@
 //! GCHBM: Jacobians against finite differences, and the SPEC §6 oscillators.
 
 use squeal::harmonic_balance::constraint::{constraint, describing_constraint, Linearization};
-use squeal::harmonic_balance::initialization::unstable_modes;
+use squeal::harmonic_balance::initialization::unstable_start_modes as unstable_modes;
+use squeal::harmonic_balance::test_problems::solve_oscillator;
 use squeal::harmonic_balance::{
     initial_guess, solve, GapProblem, GchbmOptions, HarmonicBalance, HbProblem, StartMode,
 };
 use squeal::model::examples;
 use squeal::statics::{solve_static, StaticOptions};
+use squeal::system::SecondOrderSystem;
 use squeal::test_problems::{
-    circle_oscillator, solve_oscillator, van_der_pol, TWO_VDP_OMEGA, VAN_DER_POL_EPS1_MAX_X,
-    VAN_DER_POL_EPS1_PERIOD,
+    circle_oscillator, van_der_pol, TWO_VDP_OMEGA, VAN_DER_POL_EPS1_MAX_X, VAN_DER_POL_EPS1_PERIOD,
 };
-use squeal::time_integration::SecondOrderSystem;
 
 struct Rng(u64);
 impl Rng {
@@ -229,7 +229,7 @@ fn van_der_pol_eps1_period_and_amplitude_with_many_harmonics() {
         "T = {period}"
     );
     // max x over a fine grid of one period.
-    let k = squeal::harmonic_balance::harmonic_set(1, 25);
+    let k = squeal::harmonics::harmonic_set(1, 25);
     let (c, s): (Vec<f64>, Vec<f64>) = (0..k.len())
         .map(|r| {
             if r == 0 {
@@ -240,7 +240,7 @@ fn van_der_pol_eps1_period_and_amplitude_with_many_harmonics() {
         })
         .unzip();
     let t: Vec<f64> = (0..20000).map(|i| period * i as f64 / 20000.0).collect();
-    let x = squeal::signal::synthesize(&k, &c, &s, &sol.omega, &t);
+    let x = squeal::harmonics::synthesize(&k, &c, &s, &sol.omega, &t);
     let xmax = x.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v));
     assert!(
         (xmax - VAN_DER_POL_EPS1_MAX_X).abs() < 1e-6 * VAN_DER_POL_EPS1_MAX_X,

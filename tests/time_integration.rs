@@ -4,15 +4,16 @@
 use squeal::model::examples;
 use squeal::stability::FirstOrder;
 use squeal::statics::{solve_static, StaticOptions};
+use squeal::system::SecondOrderSystem;
 use squeal::test_problems::{van_der_pol, LinearOscillator, VAN_DER_POL_EPS1_MAX_X, VAN_DER_POL_EPS1_PERIOD};
 use squeal::time_integration::dopri5::{Dopri5, Dopri5Options, Rhs};
 use squeal::time_integration::generalized_alpha::{GeneralizedAlpha, GeneralizedAlphaOptions};
-use squeal::time_integration::{integrate, Method, RunOptions, SecondOrderSystem};
+use squeal::time_integration::{integrate, Method, RunOptions};
 
 /// First-order form of a SecondOrderSystem for direct Dopri5 use.
 struct FirstOrderForm<'a> {
     sys: &'a SecondOrderSystem,
-    s: squeal::time_integration::system::Scratch,
+    s: squeal::system::Scratch,
 }
 impl Rhs for FirstOrderForm<'_> {
     fn dim(&self) -> usize {

@@ -106,7 +106,7 @@ fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
     let mut points = Vec::new();
     for &nc in &a.b5_contacts {
         for &(modes, nh) in &B5_CASES {
-            let harmonics = squeal::harmonic_balance::harmonic_set::harmonic_set(modes, nh).len() - 1;
+            let harmonics = squeal::harmonics::harmonic_set(modes, nh).len() - 1;
             let unknowns = nc * (2 * harmonics + 1) + modes;
             let mut pt = ScalePoint {
                 contacts: nc,
@@ -124,7 +124,7 @@ fn scaling(a: &BenchArgs, exe: &Path) -> Result<Value, Failure> {
                 points.push(pt);
                 continue;
             }
-            let Some(model) = squeal::test_problems::pad_chain(nc, modes, 7 + nc as u64) else {
+            let Some(model) = squeal::stability::generated::pad_chain(nc, modes, 7 + nc as u64) else {
                 pt.outcome = "no generated model with exactly p unstable modes".into();
                 points.push(pt);
                 continue;

@@ -6,14 +6,13 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use squeal::harmonic_balance::record_fit::fit_record;
 use squeal::harmonic_balance::steady_state::default_n_tau;
 use squeal::report::plot::{self, Color, Figure, Panel, Series};
 use squeal::report::spectra::psd_series;
 use squeal::steady_response::{summarize, ResponseSummary};
-use squeal::time_integration::{
-    integrate, on_steady_state, perturbed_start, Method, Run, RunOptions, SecondOrderSystem, State,
-};
+use squeal::system::SecondOrderSystem;
+use squeal::time_integration::record_fit::fit_record;
+use squeal::time_integration::{integrate, on_steady_state, perturbed_start, Method, Run, RunOptions, State};
 
 use super::output::{write_csv, write_result};
 use super::source::ModelSource;

@@ -7,6 +7,7 @@
 mod bench_cmd;
 mod build_cmd;
 mod compare_cmd;
+mod errors;
 mod integrate_cmd;
 mod model_cmd;
 mod output;

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde_json::Value;
 use squeal::atomic_file::write_atomic;
+use squeal::harmonic_balance::floquet::Floquet;
 use squeal::report::html::Page;
 use squeal::report::plot;
 use squeal::report::study::{convergence_figure, nh_study_figure, propensity_ratio_figure, HistoryPoint};
-use squeal::stability::floquet::Floquet;
 use squeal::study::{paper, CaseChoice};
 
 use super::output::write_json;

@@ -6,12 +6,12 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use squeal::harmonic_balance::constraint::Linearization;
 use squeal::harmonic_balance::continuation::{step, Previous};
+use squeal::harmonic_balance::floquet::Floquet;
 use squeal::harmonic_balance::steady_state::{
     default_n_tau, solve_from_record, BuildUpMode, Condensation, ModeChoice, PassedCycle, Resolution,
-    Settings, SetupError, WarmStart,
+    Settings, WarmStart,
 };
 use squeal::harmonic_balance::{AmplitudeStep, Coefficients, Iteration};
-use squeal::stability::floquet::Floquet;
 
 use super::output::write_result;
 use super::source::ModelSource;
@@ -249,14 +249,6 @@ pub(super) fn read_warm(path: &std::path::Path, s: &Settings, dofs: usize) -> Re
     })
 }
 
-/// The library's setup failure as a CLI failure.
-pub fn setup_failure(e: SetupError) -> Failure {
-    match e {
-        SetupError::BadInput(m) | SetupError::Stable(m) => Failure::bad_input(anyhow::anyhow!(m)),
-        SetupError::Numerics(m) => Failure::not_converged(anyhow::anyhow!(m)),
-    }
-}
-
 #[derive(Serialize)]
 struct AmplitudeControl<'a> {
     converged: bool,
@@ -366,9 +358,12 @@ pub fn run(a: SolveArgs) -> CmdResult {
             false,
             None,
         ),
-        None => step(&model, mu, &settings, prev.as_ref(), &mut progress),
+        None => {
+            let st = step(&model, mu, &settings, prev.as_ref(), &mut progress);
+            (st.result, st.warm, st.restart.map(|r| r.to_string()))
+        }
     };
-    let ss = ss.map_err(setup_failure)?;
+    let ss = ss.map_err(|e| super::errors::solve_failure(e, !a.solver.select.is_empty()))?;
     let sol = &ss.solution;
     let valid = ss.is_valid();
     let diagnosis = if let Some(why) = ss.vanished_diagnosis() {

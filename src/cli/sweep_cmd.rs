@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 use squeal::harmonic_balance::continuation::{step, Previous};
-use squeal::harmonic_balance::steady_state::{SetupError, WarmStart};
+use squeal::harmonic_balance::steady_state::{SolveErrorKind, WarmStart};
 use squeal::harmonic_balance::Coefficients;
 use squeal::report::plot::{save, Figure, LineStyle, Panel, Series};
 
@@ -165,7 +165,8 @@ pub fn run(a: SweepArgs) -> CmdResult {
             }
         }
         progress(&format!("μ = {mu} ({}/{})", i + 1, grid.len()));
-        let (res, warm, why) = step(&model, mu, &settings, prev.as_ref(), &mut progress);
+        let st = step(&model, mu, &settings, prev.as_ref(), &mut progress);
+        let (res, warm, why) = (st.result, st.warm, st.restart.map(|r| r.to_string()));
         let pt = match res {
             Ok(ss) => {
                 let valid = ss.is_valid();
@@ -200,8 +201,8 @@ pub fn run(a: SweepArgs) -> CmdResult {
                 pt
             }
             Err(e) => {
-                let status = match e {
-                    SetupError::Stable(_) => "stable equilibrium",
+                let status = match e.kind() {
+                    SolveErrorKind::Stable => "stable equilibrium",
                     _ => "failed",
                 };
                 prev = None;

@@ -1,0 +1,96 @@
+//! The reduced model: mass, damping and stiffness matrices, the static load,
+//! the friction coefficient and the contact elements of eqs. (2)–(3)
+//! (docs/model-format.md).
+//!
+//! This is the only thing the numerical parts see. It is read from and written to
+//! the interchange format (TOML + Matrix Market) by [`format`], checked by
+//! [`checks`], and the lumped test models live in [`examples`].
+
+pub mod checks;
+pub mod error;
+pub mod examples;
+pub mod format;
+pub mod matrix_market;
+
+pub use error::ModelError;
+
+use faer::Mat;
+
+pub use crate::nonlinear::contact::Contact;
+use crate::nonlinear::contact::ContactElement;
+use crate::nonlinear::NonlinearForces;
+
+/// How the damping matrix is given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Damping {
+    /// An explicit damping matrix D.
+    Matrix(Mat<f64>),
+    /// Rayleigh damping D = alpha·K + beta·M (alpha in s, beta in 1/s).
+    Rayleigh { alpha: f64, beta: f64 },
+}
+
+/// The reduced model of eq. (1): M ü + D u̇ + K u + F_nl(u) = F_out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pub name: String,
+    pub mass: Mat<f64>,
+    pub stiffness: Mat<f64>,
+    pub damping: Damping,
+    /// Static external force F_out as (dof, value) pairs.
+    pub load: Vec<(usize, f64)>,
+    /// Default friction coefficient μ (every command can override it).
+    pub mu: f64,
+    pub contacts: Vec<Contact>,
+    /// Dofs kept by the condensation of §4.4; `None` = every contact dof.
+    pub nonlinear_dofs: Option<Vec<usize>>,
+}
+
+impl Model {
+    /// Number of dofs.
+    pub fn dofs(&self) -> usize {
+        self.mass.nrows()
+    }
+
+    /// The damping matrix D (Rayleigh damping evaluated).
+    pub fn damping_matrix(&self) -> Mat<f64> {
+        match &self.damping {
+            Damping::Matrix(d) => d.clone(),
+            Damping::Rayleigh { alpha, beta } => {
+                let n = self.dofs();
+                Mat::from_fn(n, n, |i, j| {
+                    alpha * self.stiffness[(i, j)] + beta * self.mass[(i, j)]
+                })
+            }
+        }
+    }
+
+    /// The static load F_out as a dense vector.
+    pub fn load_vector(&self) -> Vec<f64> {
+        let mut f = vec![0.0; self.dofs()];
+        for &(d, v) in &self.load {
+            f[d] += v;
+        }
+        f
+    }
+
+    /// The dofs kept by condensation: the `[nonlinear]` list, or every contact dof
+    /// (sorted, unique).
+    pub fn nonlinear_dof_list(&self) -> Vec<usize> {
+        let mut d = match &self.nonlinear_dofs {
+            Some(d) => d.clone(),
+            None => self.contacts.iter().flat_map(|c| c.dofs()).collect(),
+        };
+        d.sort_unstable();
+        d.dedup();
+        d
+    }
+
+    /// The nonlinear forces F_nl of the contact elements at friction coefficient `mu`.
+    pub fn nonlinear_forces(&self, mu: f64) -> NonlinearForces {
+        let mut f = NonlinearForces::new(self.dofs());
+        for c in &self.contacts {
+            f.push(Box::new(ContactElement::new(c, mu)));
+        }
+        f
+    }
+}
