@@ -1,4 +1,4 @@
-//! FE benchmarks (issue #3): building the default brake model, and the sparse
+//! FE benchmarks: building the default brake model, and the sparse
 //! eigensolver on an 86 400-dof disc. Run with
 //!
 //!     cargo run --release --example bench_fe

@@ -7,7 +7,7 @@ Hopf points against the paper's: Hopf 1 at mu = 0.26, 1514 Hz and Hopf 2 at mu =
 920 Hz, both modes unstable up to mu = 1. The score is the largest of
 |f - f_paper| / (10 % f_paper) and |mu - mu_paper| / 0.05 over both points, plus 1 for
 each of: a mode that restabilizes before mu = 1, a third Hopf point; so score <= 1 means
-the issue's calibration target is met. Results go to a CSV table, one row per case.
+the calibration target of docs/fe-model.md is met. Results go to a CSV table, one row per case.
 
     python3 scripts/calibrate.py --squeal target/release/squeal --out calib \
         --grid pad.abutment_stiffness=5e6,5.5e6,6e6 --grid disc.thickness=0.011,0.0115

@@ -1,4 +1,4 @@
-//! Bad input (SPEC §7): each case exits with code 2, names the file and the
+//! Bad input: each case exits with code 2, names the file and the
 //! field, never panics and leaves no result file behind.
 
 mod common;
@@ -435,10 +435,22 @@ fn case_files_study_and_solver_options_are_rejected() {
     let text = case("text.toml", "[disc]\nthickness = \"thick\"\n");
     let syntax = case("syntax.toml", "[disc\nthickness = 0.012\n");
     let junk = case("junk.json", "{\"frequencies_hz\": [1.0]}");
-    let failed = case(
-        "failed.json",
-        "{\"frequencies_hz\": [90.0], \"n_tau\": 32, \"unstable_modes\": 1, \"converged\": false, \"coefficients\": null}",
-    );
+    // A solution that did not converge, as `squeal solve` writes it.
+    let failed = d.join("failed.json").to_str().unwrap().to_string();
+    let (code, _) = squeal(&[
+        "solve",
+        "--example",
+        "two-mode",
+        "--mu",
+        "0.3",
+        "--max-iterations",
+        "1",
+        "--no-amplitude-control",
+        "--json",
+        &failed,
+        "-q",
+    ]);
+    assert_eq!(code, 3, "one iteration does not converge");
     let out = d.join("out");
     let o = out.to_str().unwrap();
     let two = ["--example", "two-mode"];

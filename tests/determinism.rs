@@ -1,4 +1,4 @@
-//! Determinism (issue #8): the same input, thread count and version give
+//! Determinism: the same input, thread count and version give
 //! byte-identical JSON, wall times aside, for `solve` (a torus, p = 2),
 //! `integrate` and `stability`.
 
@@ -82,7 +82,7 @@ fn numbers(v: &serde_json::Value, out: &mut Vec<f64>) {
     }
 }
 
-/// Issue #7: the result does not depend on the thread count. A torus (p = 2)
+/// The result does not depend on the thread count. A torus (p = 2)
 /// solved on one thread and on two has the same frequencies and coefficients
 /// to solver tolerance (the parallel dense kernels may sum in another order,
 /// so bit-identity is not asked), the same iteration count and diagnosis.

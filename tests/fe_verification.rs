@@ -1,4 +1,4 @@
-//! Verification of the FE part against analytic results (SPEC §3, issue #3 §6).
+//! Verification of the FE part against analytic results (docs/validation.md).
 
 use squeal::fe::assembly::{assemble, Component};
 use squeal::fe::brake::dominant_nodal_diameters;

@@ -218,7 +218,7 @@ fn oscillator_state(
     (full_coefficients(&mut prob, &sol.z, &sol.omega), sol.omega)
 }
 
-/// Two uncoupled van der Pol oscillators (SPEC §6's p = 2 torus): the torus
+/// Two uncoupled van der Pol oscillators (the p = 2 torus of the reference checks): the torus
 /// is the product of the two cycles, so Hill's exponents of the torus are the
 /// union of the cycles' own — each cycle's 0 (now one trivial exponent per
 /// phase τⱼ) and its ≈ −ε — and the torus is stable.

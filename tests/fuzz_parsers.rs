@@ -1,4 +1,4 @@
-//! Fuzzing of every input parser on stable Rust (issue #8): the model TOML,
+//! Fuzzing of every input parser on stable Rust: the model TOML,
 //! Matrix Market files and the brake case file (with `--set` overrides), from
 //! random text and from random edits of valid files. Each input must give a
 //! model or an error, never a panic; the slowest input is reported and must

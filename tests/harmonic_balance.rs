@@ -1,4 +1,4 @@
-//! GCHBM: Jacobians against finite differences, and the SPEC §6 oscillators.
+//! GCHBM: Jacobians against finite differences, and the reference oscillators.
 
 use squeal::harmonic_balance::constraint::{constraint, describing_constraint, Linearization};
 use squeal::harmonic_balance::initialization::unstable_start_modes as unstable_modes;
@@ -638,7 +638,7 @@ fn vec_rel_diff(a: &[f64], b: &[f64]) -> f64 {
 
 /// The receptance in modal form and by factorizations are two paths to the
 /// same gap problem: residual, Jacobians (with growth rates) and the recovered
-/// dofs agree to rounding, and so does a GCHBM solve (issue #7: identical
+/// dofs agree to rounding, and so does a GCHBM solve (identical
 /// results whichever path produced them).
 #[test]
 fn modal_and_factorized_receptances_give_the_same_problem() {

@@ -1,4 +1,4 @@
-//! The Hoffmann-type mode-coupling model (SPEC §6): the CEA sweep's Hopf point
+//! The Hoffmann-type mode-coupling model: the CEA sweep's Hopf point
 //! against the analytic flutter onset, undamped and with equal damping, for
 //! parameter sets generated here (none of them is the built-in default).
 

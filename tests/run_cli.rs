@@ -5,6 +5,7 @@
 
 mod common;
 use common::squeal;
+use squeal::study::{StepRequest, StudyFile};
 use std::path::Path;
 
 fn read(path: &Path) -> serde_json::Value {
@@ -36,7 +37,10 @@ fn run(a: &[String]) -> (i32, String) {
 /// study.json without what may differ between runs: wall times, the step
 /// records (their order depends on the two threads) and resumed flags.
 fn results(out: &Path) -> serde_json::Value {
-    let mut v = read(&out.join("study.json"));
+    without_wall_times(read(&out.join("study.json")))
+}
+
+fn without_wall_times(mut v: serde_json::Value) -> serde_json::Value {
     let o = v.as_object_mut().unwrap();
     o.remove("wall_time_s");
     o.remove("steps");
@@ -134,23 +138,33 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
     assert_eq!(nh, [2, 3]);
     // Every integration runs to the end; the sweep and every solve skip
     // Hill on tori (the integrations from the solutions check them).
-    let steps = s["steps"].as_array().unwrap();
-    let has = |st: &serde_json::Value, flag: &str| st["args"].as_array().unwrap().iter().any(|x| x == flag);
+    let study = StudyFile::read(&full.join("study.json")).unwrap();
     let mut kinds = [0; 3];
-    for st in steps {
-        match st["args"][0].as_str().unwrap() {
-            "integrate" => {
-                assert!(has(st, "--fixed-end"), "{st}");
+    for st in &study.steps {
+        match &st.request {
+            StepRequest::Integrate { request, .. } => {
+                assert!(request.fixed_end, "{st:?}");
                 kinds[0] += 1;
             }
-            "solve" | "sweep" => {
-                assert!(has(st, "--no-torus-hill"), "{st}");
+            StepRequest::Solve { request, .. } => {
+                assert!(!request.settings.torus_hill, "{st:?}");
+                kinds[1] += 1;
+            }
+            StepRequest::Sweep { request } => {
+                assert!(!request.settings.torus_hill, "{st:?}");
                 kinds[1] += 1;
             }
             _ => kinds[2] += 1,
         }
     }
     assert_eq!(kinds[..2], [6, 6], "{kinds:?}");
+    // The numbers are those of the stored study of the same command: no
+    // restructuring of the code may change them (only wall times may).
+    let stored = read(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/two-mode-study.json"
+    )));
+    common::assert_same_numbers(&results(&full), &without_wall_times(stored), "study.json");
 
     // An existing study is not overwritten.
     let (code, text) = run(&args(&full));

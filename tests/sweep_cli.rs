@@ -182,7 +182,7 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_result() {
     }
 }
 
-/// `--shard I/N` (issue #7): two shards written into one folder and merged by
+/// `--shard I/N`: two shards written into one folder and merged by
 /// `--resume` give the points of the unsharded sweep: the same status and p
 /// everywhere, and the same frequencies to the AFT resolution tolerance where
 /// a shard starts afresh instead of from the previous point (as the warm and

@@ -1,5 +1,5 @@
 //! Both integrators against analytic solutions (with their convergence orders),
-//! van der Pol reference values (SPEC §6), and each other on a contact model.
+//! van der Pol reference values, and each other on a contact model.
 
 use squeal::model::examples;
 use squeal::stability::FirstOrder;

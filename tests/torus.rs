@@ -1,5 +1,5 @@
-//! The torus reached from a cycle's growing Floquet perturbation (SPEC §4:
-//! "try p + 1, starting from that Floquet mode") against the torus the
+//! The torus reached from a cycle's growing Floquet perturbation (p + 1,
+//! started from that Floquet mode) against the torus the
 //! build-up reaches from the two modes' own cycles: two independent starts of
 //! the same harmonic balance.
 

@@ -42,3 +42,52 @@ pub fn solve_failure(e: SolveError, select: bool) -> Failure {
         SolveErrorKind::BadInput | SolveErrorKind::Stable => Failure::bad_input(anyhow::anyhow!(msg)),
     }
 }
+
+/// A model that could not be had.
+pub fn source_failure(e: squeal::source::SourceError) -> Failure {
+    use squeal::source::SourceError;
+    match e {
+        SourceError::Override { kv, problem } => Failure::bad_input(anyhow::anyhow!("--set {kv}: {problem}")),
+        SourceError::NoParameters { name } => Failure::bad_input(anyhow::anyhow!(
+            "--set: the example `{name}` has no parameters to set"
+        )),
+        SourceError::Case(c) => case_failure(c),
+        e => Failure::bad_input(e),
+    }
+}
+
+/// A brake case that cannot be read.
+pub fn case_failure(e: squeal::source::CaseFileError) -> Failure {
+    use squeal::source::CaseFileError;
+    match e {
+        CaseFileError::Field { .. } => Failure::bad_input(anyhow::anyhow!(
+            "{e} (fix the value; `squeal model case` prints every field with its default)"
+        )),
+        e => Failure::bad_input(e),
+    }
+}
+
+/// A μ grid given with `flag` that is not one.
+pub fn grid_failure(flag: &str, e: squeal::grid::GridError) -> Failure {
+    Failure::bad_input(anyhow::anyhow!(
+        "{flag} {}: {}; {}",
+        e.text,
+        e.problem,
+        squeal::grid::GRID_SYNTAX
+    ))
+}
+
+/// A result file that cannot be read (bad input) or written (I/O).
+pub fn file_failure(e: squeal::results::ResultFileError) -> Failure {
+    if e.is_bad_input() {
+        Failure::bad_input(e)
+    } else {
+        Failure::io(e)
+    }
+}
+
+/// A library setting named by its field, worded with its flag: `t_end` →
+/// `--t-end`.
+pub fn flag(field: &str) -> String {
+    format!("--{}", field.replace('_', "-"))
+}

@@ -1,5 +1,6 @@
-//! Command-line interface. Parsing and printing only: every computation is a
-//! library call.
+//! Command-line interface: each command turns its flags into a library
+//! request, calls the library and prints; the library's errors are worded
+//! here, with the flags named ([`errors`]).
 //!
 //! Exit codes: 0 success, 1 an I/O or internal failure, 2 bad input (usage,
 //! model files, options), 3 a solver that did not converge.
@@ -10,9 +11,7 @@ mod compare_cmd;
 mod errors;
 mod integrate_cmd;
 mod model_cmd;
-mod output;
 mod run_cmd;
-mod run_report;
 mod solve_cmd;
 mod source;
 mod stability_cmd;
@@ -94,7 +93,7 @@ fn set_threads(n: usize) -> CmdResult {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Inspect, export and generate reduced models (SPEC §2 format).
+    /// Inspect, export and generate reduced models (docs/model-format.md).
     #[command(subcommand)]
     Model(model_cmd::ModelCommand),
     /// Static equilibrium and complex eigenvalue analysis swept over μ: tracked modes,
@@ -138,17 +137,6 @@ fn execute(c: Command) -> CmdResult {
     }
 }
 
-/// Runs one `squeal` command line in this process (`args` without the program
-/// name): how `squeal run` executes its steps.
-pub fn dispatch(args: Vec<String>) -> CmdResult {
-    let cli = Cli::try_parse_from(std::iter::once("squeal".to_string()).chain(args)).map_err(|e| {
-        Failure::io(anyhow::anyhow!(
-            "internal: a study step's command line is invalid: {e}"
-        ))
-    })?;
-    execute(cli.command)
-}
-
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -161,7 +149,8 @@ pub fn main() -> ExitCode {
     match threads.and_then(|()| execute(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            // Every error of the library words its causes into its own message.
+            eprintln!("error: {}", f.error);
             ExitCode::from(f.code)
         }
     }

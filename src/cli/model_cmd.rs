@@ -3,12 +3,13 @@
 use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
-use squeal::model::checks::{self, Severity};
-use squeal::model::{format, Damping, Model};
+use squeal::model::checks::Severity;
+use squeal::results::ModelInfoFile;
 
-use super::output::write_json;
-use super::source::{example, ModelSource};
-use super::{CmdResult, Failure};
+use super::build_cmd::{stem_of, write_model};
+use super::errors::{file_failure, source_failure};
+use super::source::ModelSource;
+use super::CmdResult;
 
 #[derive(Subcommand)]
 pub enum ModelCommand {
@@ -68,70 +69,19 @@ pub fn run(cmd: ModelCommand) -> CmdResult {
         ModelCommand::Case(a) => super::build_cmd::case(a),
         ModelCommand::Export(a) => {
             let model = a.source.load()?;
-            let stem = a.name.unwrap_or_else(|| stem_of(&model));
-            write(&model, &a.out, &stem)
+            let stem = a.name.unwrap_or_else(|| stem_of(&model.name));
+            write_model(&model, &a.out, &stem)
         }
         ModelCommand::Example(a) => {
-            let model = example(&a.name, &a.set)?;
-            write(&model, &a.out, &a.name)
+            let model = squeal::source::example(&a.name, &a.set, &mut |_| {}).map_err(source_failure)?;
+            write_model(&model, &a.out, &a.name)
         }
     }
-}
-
-fn stem_of(model: &Model) -> String {
-    let s: String = model
-        .name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "model".into()
-    } else {
-        s
-    }
-}
-
-fn write(model: &Model, out: &std::path::Path, stem: &str) -> CmdResult {
-    let w = format::write_model(model, out, stem).map_err(|e| {
-        Failure::io(anyhow::anyhow!(
-            "cannot write the model into {}: {e}",
-            out.display()
-        ))
-    })?;
-    println!("wrote {}", w.toml.display());
-    for m in &w.matrices {
-        println!("wrote {}", m.display());
-    }
-    Ok(())
-}
-
-#[derive(serde::Serialize)]
-struct Info<'a> {
-    name: &'a str,
-    dofs: usize,
-    nonlinear_dofs: usize,
-    linear_dofs: usize,
-    contacts: usize,
-    mu: f64,
-    damping: String,
-    total_load: f64,
-    checks: Vec<checks::Check>,
 }
 
 fn info(a: InfoArgs) -> CmdResult {
     let model = a.source.load()?;
-    let nl = model.nonlinear_dof_list().len();
-    let damping = match &model.damping {
-        Damping::Matrix(_) => "matrix".to_string(),
-        Damping::Rayleigh { alpha, beta } => format!("Rayleigh α = {alpha:e} s, β = {beta:e} 1/s"),
-    };
-    let total_load: f64 = model.load.iter().map(|l| l.1).sum();
+    let (info, checks) = ModelInfoFile::of(&model);
     println!(
         "model       {} ({})",
         if model.name.is_empty() {
@@ -143,43 +93,19 @@ fn info(a: InfoArgs) -> CmdResult {
     );
     println!(
         "dofs        {} = {} nonlinear + {} linear",
-        model.dofs(),
-        nl,
-        model.dofs() - nl
+        info.dofs, info.nonlinear_dofs, info.linear_dofs
     );
     println!("friction    μ = {}", model.mu);
-    println!("damping     {damping}");
+    println!("damping     {}", info.damping);
     println!(
         "load        {} dofs, total {:.6e} N",
         model.load.len(),
-        total_load
+        info.total_load
     );
     for (d, v) in &model.load {
         println!("            dof {d:>5}  {v:>14.6e} N");
     }
-    println!("contacts    {}", model.contacts.len());
-    if !model.contacts.is_empty() {
-        println!(
-            "            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11} {:>11} {:>4} {:>10}",
-            "#", "pad_n", "disc_n", "pad_t", "disc_t", "kl [N/m]", "knl [N/m³]", "sgn", "gap [m]"
-        );
-        let g = |d: Option<usize>| d.map_or("ground".to_string(), |d| d.to_string());
-        for (i, c) in model.contacts.iter().enumerate() {
-            println!(
-                "            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11.4e} {:>11.4e} {:>+4} {:>10.3e}",
-                i,
-                c.pad_normal,
-                g(c.disc_normal),
-                c.pad_tangent,
-                g(c.disc_tangent),
-                c.kl,
-                c.knl,
-                c.sliding as i32,
-                c.gap
-            );
-        }
-    }
-    let checks = checks::run(&model);
+    print_contacts(&model);
     println!("checks");
     for c in &checks {
         let tag = match c.severity {
@@ -193,20 +119,33 @@ fn info(a: InfoArgs) -> CmdResult {
         }
     }
     if let Some(p) = &a.json {
-        write_json(
-            p,
-            &Info {
-                name: &model.name,
-                dofs: model.dofs(),
-                nonlinear_dofs: nl,
-                linear_dofs: model.dofs() - nl,
-                contacts: model.contacts.len(),
-                mu: model.mu,
-                damping,
-                total_load,
-                checks,
-            },
-        )?;
+        info.write(p).map_err(file_failure)?;
     }
     Ok(())
+}
+
+fn print_contacts(model: &squeal::Model) {
+    println!("contacts    {}", model.contacts.len());
+    if model.contacts.is_empty() {
+        return;
+    }
+    println!(
+        "            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11} {:>11} {:>4} {:>10}",
+        "#", "pad_n", "disc_n", "pad_t", "disc_t", "kl [N/m]", "knl [N/m³]", "sgn", "gap [m]"
+    );
+    let g = |d: Option<usize>| d.map_or("ground".to_string(), |d| d.to_string());
+    for (i, c) in model.contacts.iter().enumerate() {
+        println!(
+            "            {:>3} {:>6} {:>6} {:>6} {:>6} {:>11.4e} {:>11.4e} {:>+4} {:>10.3e}",
+            i,
+            c.pad_normal,
+            g(c.disc_normal),
+            c.pad_tangent,
+            g(c.disc_tangent),
+            c.kl,
+            c.knl,
+            c.sliding as i32,
+            c.gap
+        );
+    }
 }

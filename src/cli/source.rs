@@ -3,15 +3,16 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use squeal::model::examples::{self, HoffmannParams};
-use squeal::model::{format, Model};
+use squeal::model::Model;
+use squeal::source::ModelSpec;
 
+use super::errors::source_failure;
 use super::Failure;
 
 /// A model file or a built-in example with parameter overrides.
 #[derive(Args, Debug, Clone)]
 pub struct ModelSource {
-    /// Model file (TOML, SPEC §2 format).
+    /// Model file (TOML with its matrix files, docs/model-format.md).
     #[arg(
         value_name = "MODEL",
         required_unless_present = "example",
@@ -30,70 +31,24 @@ pub struct ModelSource {
 }
 
 impl ModelSource {
-    /// A short description for output ("file path" or "example NAME").
-    pub fn describe(&self) -> String {
+    /// The library's model specification.
+    pub fn spec(&self) -> ModelSpec {
         match (&self.model, &self.example) {
-            (Some(p), _) => p.display().to_string(),
-            (None, Some(e)) => format!("built-in example `{e}`"),
-            _ => String::new(),
+            (Some(p), _) => ModelSpec::File(p.clone()),
+            (None, e) => ModelSpec::Example {
+                name: e.clone().unwrap_or_default(),
+                set: self.set.clone(),
+            },
         }
     }
 
+    /// A short description for output ("file path" or "built-in example `NAME`").
+    pub fn describe(&self) -> String {
+        self.spec().describe()
+    }
+
+    /// The model.
     pub fn load(&self) -> Result<Model, Failure> {
-        if let Some(p) = &self.model {
-            return format::read_model(p).map_err(Failure::bad_input);
-        }
-        let name = self.example.as_deref().unwrap_or_default();
-        example(name, &self.set)
-    }
-}
-
-/// Builds a built-in example with `KEY=VALUE` overrides.
-pub fn example(name: &str, set: &[String]) -> Result<Model, Failure> {
-    let bad = |msg: String| Failure::bad_input(anyhow::anyhow!(msg));
-    match name {
-        "brake" => {
-            let case = super::build_cmd::load_case(None, set)?;
-            Ok(super::build_cmd::build_case(&case, false)?.model)
-        }
-        "hoffmann" => {
-            let mut p = HoffmannParams::default();
-            for kv in set {
-                let (k, v) = kv
-                    .split_once('=')
-                    .ok_or_else(|| bad(format!("--set {kv}: expected KEY=VALUE, e.g. --set k1=1.2e5")))?;
-                let v: f64 = v
-                    .trim()
-                    .parse()
-                    .map_err(|_| bad(format!("--set {kv}: `{v}` is not a number")))?;
-                if !v.is_finite() {
-                    return Err(bad(format!("--set {kv}: the value must be finite")));
-                }
-                p.set(k.trim(), v).map_err(|e| bad(format!("--set {kv}: {e}")))?;
-            }
-            let model = p.model();
-            squeal::model::checks::run(&model)
-                .into_iter()
-                .find(|c| c.severity == squeal::model::checks::Severity::Fail)
-                .map_or(Ok(model), |c| {
-                    Err(bad(format!(
-                        "example `hoffmann` with {set:?}: {} — {}",
-                        c.name, c.detail
-                    )))
-                })
-        }
-        other => {
-            if !set.is_empty() {
-                return Err(bad(format!(
-                    "--set: the example `{other}` has no parameters to set"
-                )));
-            }
-            examples::by_name(other).ok_or_else(|| {
-                bad(format!(
-                    "unknown example `{other}`: the built-in examples are {}, brake",
-                    examples::NAMES.join(", ")
-                ))
-            })
-        }
+        self.spec().load(&mut |_| {}).map_err(source_failure)
     }
 }

@@ -62,3 +62,33 @@ pub fn assert_frequencies_close(a: &serde_json::Value, b: &serde_json::Value, re
         assert!((x - y).abs() < rel * x, "{what}: {x} vs {y}");
     }
 }
+
+/// Asserts that two JSON values have the same structure, the same strings,
+/// booleans and integers, and floats equal to 1e-9 relative: the same
+/// numbers, up to the last digits that the CPU's vector kernels may round
+/// differently.
+pub fn assert_same_numbers(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let (mut kx, mut ky): (Vec<&String>, Vec<&String>) = (x.keys().collect(), y.keys().collect());
+            kx.sort();
+            ky.sort();
+            assert_eq!(kx, ky, "{at}: keys differ");
+            for k in kx {
+                assert_same_numbers(&x[k], &y[k], &format!("{at}.{k}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: lengths differ");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_same_numbers(u, v, &format!("{at}[{i}]"));
+            }
+        }
+        (Value::Number(x), Value::Number(y)) if x.is_f64() || y.is_f64() => {
+            let (u, v) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!((u - v).abs() <= 1e-9 * u.abs().max(v.abs()), "{at}: {u} vs {v}");
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}

@@ -1,4 +1,4 @@
-//! Where a solve's time goes (issue #7's per-stage split of B1): wall time
+//! Where a solve's time goes (the per-stage split of `squeal bench`'s B1): wall time
 //! accumulated per stage on the calling thread.
 //!
 //! Each numerical kernel that dominates some part of a solve wraps itself in
@@ -109,7 +109,7 @@ impl StageTimes {
     }
 }
 
-/// The process's peak resident memory [MiB] (VmHWM of /proc/self/status;
+/// The process's peak resident memory \[MiB\] (VmHWM of /proc/self/status;
 /// `None` where that file does not exist).
 pub fn peak_memory_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;

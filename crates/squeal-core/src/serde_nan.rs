@@ -35,6 +35,14 @@ pub fn vec_pair<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Err
         .collect())
 }
 
+/// A `Vec<(f64, f64)>` whose `null` entries are read as NaN.
+pub fn vec_tuple<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(f64, f64)>, D::Error> {
+    Ok(Vec::<(Option<f64>, Option<f64>)>::deserialize(d)?
+        .into_iter()
+        .map(|(a, b)| (a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)))
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     #[derive(serde::Serialize, serde::Deserialize)]

@@ -1,9 +1,9 @@
 //! The built-in brake: disc and pad meshed from a [`BrakeCase`], assembled,
 //! reduced by Craig–Bampton onto their contact and load dofs, and coupled into
-//! one reduced model in the SPEC §2 format with the nine contact elements of
+//! one reduced model (docs/model-format.md) with the nine contact elements of
 //! eqs. (2)–(3), the brake load and Rayleigh damping (paper §2).
 //!
-//! Supports (SPEC §3 asks to say which dofs, and why):
+//! Supports, which dofs and why:
 //! - the disc is clamped on its whole inner cylindrical face (the hub bolts);
 //! - the pad is free in the normal direction — it is pressed by the load on four
 //!   back-face nodes and held by the contacts, as a piston-pushed pad is;
@@ -62,7 +62,7 @@ pub struct BrakeBuild {
     pub contact_nodes: Vec<(usize, usize)>,
     /// Loaded pad back-face nodes.
     pub load_nodes: Vec<usize>,
-    /// Wall time of each build step [s].
+    /// Wall time of each build step \[s\].
     pub timings: Vec<(String, f64)>,
 }
 

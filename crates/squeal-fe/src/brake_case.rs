@@ -29,11 +29,11 @@ pub struct BrakeCase {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Disc {
-    /// Clamp (hub) radius r_i [m].
+    /// Clamp (hub) radius r_i \[m\].
     pub inner_radius: f64,
-    /// Outer radius r_o [m].
+    /// Outer radius r_o \[m\].
     pub outer_radius: f64,
-    /// Thickness h [m].
+    /// Thickness h \[m\].
     pub thickness: f64,
     pub material: Material,
     /// Fixed-interface modes kept by Craig–Bampton.
@@ -46,11 +46,11 @@ pub struct Disc {
 pub struct Pad {
     pub inner_radius: f64,
     pub outer_radius: f64,
-    /// Arc [deg].
+    /// Arc \[deg\].
     pub arc_deg: f64,
-    /// Angular position of the pad centre [deg].
+    /// Angular position of the pad centre \[deg\].
     pub centre_deg: f64,
-    /// Thickness t [m].
+    /// Thickness t \[m\].
     pub thickness: f64,
     pub material: Material,
     /// Fractions of the radial and angular extents where the 3 × 3 contact nodes sit.
@@ -78,7 +78,7 @@ pub struct ContactLaw {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Load {
-    /// Total normal force [N], shared equally by the four load nodes.
+    /// Total normal force \[N\], shared equally by the four load nodes.
     pub total: f64,
 }
 
@@ -312,7 +312,7 @@ impl BrakeCase {
             return Err(err("pad.centre_deg", "must be finite"));
         }
         for (f, m) in [("disc.material", &d.material), ("pad.material", &p.material)] {
-            m.check().map_err(|e| err(f, e))?;
+            m.check().map_err(|e| err(f, e.to_string()))?;
         }
         for (f, v) in [
             ("contact.knl", self.contact.knl),

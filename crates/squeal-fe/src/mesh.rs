@@ -13,7 +13,7 @@ use super::hex20::{NATURAL, NODES};
 /// A mesh of 20-node hexahedra.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
-    /// Node coordinates [m].
+    /// Node coordinates \[m\].
     pub nodes: Vec<[f64; 3]>,
     /// Element connectivity in VTK quadratic-hexahedron order.
     pub elements: Vec<[usize; NODES]>,
@@ -28,7 +28,7 @@ pub struct Block {
     pub u: Vec<f64>,
     pub v: Vec<f64>,
     pub w: Vec<f64>,
-    /// v is periodic: the last line v[n] is the same as v[0].
+    /// v is periodic: the last line v\[n\] is the same as v\[0\].
     pub periodic_v: bool,
 }
 

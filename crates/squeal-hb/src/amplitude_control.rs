@@ -448,7 +448,7 @@ pub fn amplitude_controlled(
 /// free): a scalar root search on σⱼ(Aⱼ) from the start's Aⱼ, by Newton with
 /// dσⱼ/dAⱼ from the factorization, inside a bracket once σⱼ has changed sign,
 /// at most a factor of 2 per step before. This is how a torus is reached from
-/// a cycle and one growing perturbation of it ([`super::torus_start`]): with
+/// a cycle and one growing perturbation of it ([`crate::steady_state::torus_start`]): with
 /// p amplitudes stepped together (as [`amplitude_controlled`] does) the brake's
 /// torus stalled, the cycle's growth rate turning negative as soon as the
 /// perturbation took energy from it.

@@ -1,7 +1,7 @@
 //! The constraint J₂ of eqs. (26)–(30): the p eigenvalues φⱼ of an equivalent
 //! linear system that continue the unstable modes must have Re φⱼ = 0.
 //!
-//! Implemented: the per-mode describing function of SPEC §4. Each element's
+//! Implemented: the per-mode describing function. Each element's
 //! force depends on one scalar input δ = a·u − gap, so κᵢⱼ = F̂ᵢ(eⱼ)/δ̂ᵢ(eⱼ), the
 //! ratio of the complex eⱼ-harmonics of force and input, is an exact
 //! describing function for fundamental j. The equivalent system of mode j is
@@ -24,10 +24,12 @@ use squeal_stability::eigenpair::{self, Eigenpair, EigenpairOptions};
 use squeal_stability::{mac, FirstOrder};
 
 /// The equivalent linearization of the contact forces in J₂.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Linearization {
-    /// Per mode and element: κ = F̂(eⱼ)/δ̂(eⱼ) (SPEC §4; consistent with J₁).
+    /// Per mode and element: κ = F̂(eⱼ)/δ̂(eⱼ), the describing function
+    /// (consistent with J₁).
+    #[default]
     Describing,
     /// Iwan's mean-square equivalent stiffness per element (the paper's):
     /// k = Σ(F − F̄)(δ − δ̄)/Σ(δ − δ̄)² over the hyper-time samples.

@@ -58,7 +58,7 @@ pub struct Floquet {
     /// |multiplier| = e^{Re s·T} of each exponent.
     #[serde(deserialize_with = "squeal_core::serde_nan::vec")]
     pub multiplier_moduli: Vec<f64>,
-    /// T [s]: the period of the lowest fundamental, which the multipliers and
+    /// T \[s\]: the period of the lowest fundamental, which the multipliers and
     /// the growth bar refer to.
     pub period: f64,
     /// Indices of the p trivial exponents (the p nearest 0: the phase shift

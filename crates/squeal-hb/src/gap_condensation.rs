@@ -1,4 +1,4 @@
-//! The harmonic balance condensed onto the contact gaps (SPEC §4, beyond the
+//! The harmonic balance condensed onto the contact gaps (beyond the
 //! paper's §4.4): every contact force depends on one scalar gap δᵢ = aᵢ·u − gᵢ
 //! and acts along bᵢ, so the unknowns are the n_c gaps' coefficients and the p
 //! frequencies, n_c·(2N_c + 1) + p instead of n_nl·(2N_c + 1) + p.

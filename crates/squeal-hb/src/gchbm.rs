@@ -1,4 +1,4 @@
-//! The GCHBM solve (paper §4.3 with SPEC §4's changes): unknowns are the Fourier
+//! The GCHBM solve (§4.3 of the paper, with the changes of docs/method.md): unknowns are the Fourier
 //! coefficients z and the p frequencies ω; equations are the harmonic balance
 //! R = 0 (J₁, eq. 24), one phase condition per fundamental, and the p real-part
 //! constraints Re φⱼ = 0 (J₂). The over-determined, consistent system is solved

@@ -1,12 +1,14 @@
-//! The Generalized Constrained Harmonic Balance Method (paper §4, SPEC §4):
-//! the harmonic set of eq. (14) ([`harmonic_set`]), the hyper-time AFT of
+//! # squeal-hb
+//!
+//! The Generalized Constrained Harmonic Balance Method (§4 of the paper), on
+//! the harmonic set of eq. (14) (`squeal_core::harmonics`): the hyper-time AFT of
 //! eq. (23) ([`aft`]), the residual of eq. (17) with the dynamic stiffness of
 //! eq. (19) and its analytic Jacobian ([`residual`]), the real-part constraint
 //! J₂ of eqs. (26)–(30) ([`constraint`]), the condensation onto the contact
 //! gaps ([`gap_condensation`], with the receptance in modal form,
 //! [`modal_receptance`]), the start of eq. (38)
 //! ([`initialization`]), the Levenberg–Marquardt solve ([`gchbm`]), the
-//! coefficient result format ([`coefficients`]), and the whole chain from a
+//! Floquet exponents by Hill's method ([`floquet`]), and the whole chain from a
 //! model to one steady state ([`steady_state`]) and from one μ to the next
 //! ([`continuation`]).
 

@@ -1,7 +1,8 @@
 //! The receptance between the contact gaps in modal form: one eigen-analysis
 //! of the linear structure, then every harmonic's receptance H(λ) and its
 //! λ-derivative by a sum over poles instead of a complex LU of size n per
-//! harmonic and evaluation (issue #7: condensation was a quarter of B1).
+//! harmonic and evaluation (with factorizations, the condensation was a quarter
+//! of a brake solve).
 //!
 //! With the balanced first-order matrix Â = [[0, ω_r I], [−M⁻¹Kˢ/ω_r, −M⁻¹D]]
 //! of Zˢ(λ) = λ²M + λD + Kˢ, eigenvalues s_r and eigenvectors U (Â = U S U⁻¹),

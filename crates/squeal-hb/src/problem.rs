@@ -1,8 +1,7 @@
 //! What the GCHBM solve, its constraint and its start need from a harmonic-balance
 //! problem, whatever its unknowns: the dof coefficients of every or of the
 //! nonlinear dofs ([`super::residual::HbProblem`], eqs. 17 and 32–36), or the
-//! coefficients of the contact gaps ([`super::gap_condensation::GapProblem`],
-//! SPEC §4).
+//! coefficients of the contact gaps ([`super::gap_condensation::GapProblem`]).
 //!
 //! Unknown layout, common to all: z holds `n_coef` blocks of `block()` scalars,
 //! z[c·block + i], with c = 0 the constant, c = 2r − 1 the cosine and c = 2r the
@@ -14,7 +13,7 @@ use squeal_core::SecondOrderSystem;
 
 /// A scalar-input element seen by the constraint: its force on the model is
 /// `b · f(δ)` with `δ = a·u_local − gap`. In the unknowns z, δ's coefficient c is
-/// Σₗ weights[l]·z[c·block + zpos[l]] (minus the gap for c = 0).
+/// Σₗ weights\[l\]·z[c·block + zpos\[l\]] (minus the gap for c = 0).
 pub struct ScalarIo {
     /// Global dofs, and a and b on them (for assembling the equivalent system).
     pub dofs: Vec<usize>,

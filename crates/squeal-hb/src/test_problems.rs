@@ -3,8 +3,10 @@
 
 use squeal_core::SecondOrderSystem;
 
+use crate::gchbm::{solve, GchbmOptions, Solution};
 use crate::initialization::unstable_start_modes;
-use crate::{estimate_eta, initial_guess, solve, GchbmOptions, HbProblem, Solution};
+use crate::initialization::{estimate_eta, initial_guess};
+use crate::residual::HbProblem;
 
 /// GCHBM on an oscillator about u = 0 (every dof kept): the p lowest
 /// unstable modes, η from the one-harmonic estimate, default options.

@@ -21,7 +21,7 @@ pub struct ComplexMode {
 }
 
 impl ComplexMode {
-    /// Natural frequency f = ω / 2π [Hz].
+    /// Natural frequency f = ω / 2π \[Hz\].
     pub fn frequency_hz(&self) -> f64 {
         self.s.im / (2.0 * std::f64::consts::PI)
     }

@@ -1,6 +1,6 @@
 //! One eigenpair of the quadratic pencil Q(s) = s²M + sD + K, refined from a
 //! guess of its shape, with its left vector: what J₂ needs at every GCHBM
-//! evaluation (issue #7: "only the p tracked eigenpairs are needed") instead of
+//! evaluation (only the p tracked eigenpairs are needed) instead of
 //! the whole first-order spectrum.
 //!
 //! Method: nonlinear inverse iteration with Newton's update of the eigenvalue

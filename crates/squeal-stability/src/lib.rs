@@ -3,7 +3,7 @@
 //! Stability of the sliding equilibrium: the static equilibrium of eq. (4)
 //! ([`statics`]), the complex eigenvalue analysis of eqs. (6)–(8) ([`cea`]),
 //! mode tracking along μ ([`tracking`], with the assignment solver in
-//! [`assignment`]), the μ sweep with Hopf points ([`sweep`]), one eigenpair
+//! [`assignment`]), the μ sweep with Hopf points ([`sweep`](mod@sweep)), one eigenpair
 //! refined from a guess ([`eigenpair`], for the harmonic balance's J₂), and
 //! generated contact models with a chosen number of unstable modes
 //! ([`generated`]).

@@ -8,8 +8,8 @@ use squeal_core::harmonics::Coefficients;
 use squeal_core::harmonics::{sample_grid, synthesize, synthesize_velocity};
 use squeal_time::response::{summarize, ResponseSummary};
 
-/// Sampled response of a harmonic-balance solution: (u[dof][sample],
-/// v[dof][sample], fs), over `periods` periods of the slowest fundamental.
+/// Sampled response of a harmonic-balance solution: (u\[dof\]\[sample\],
+/// v\[dof\]\[sample\], fs), over `periods` periods of the slowest fundamental.
 pub fn hb_signals(c: &Coefficients, freqs_hz: &[f64], periods: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
     let omega: Vec<f64> = freqs_hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let hmax =

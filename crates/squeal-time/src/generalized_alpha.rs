@@ -14,7 +14,7 @@ use squeal_core::SecondOrderSystem;
 /// Settings.
 #[derive(Clone, Debug)]
 pub struct GeneralizedAlphaOptions {
-    /// Time step [s].
+    /// Time step \[s\].
     pub h: f64,
     /// Spectral radius at infinite frequency, in [0, 1].
     pub rho_inf: f64,

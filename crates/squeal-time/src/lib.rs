@@ -22,4 +22,4 @@ pub mod start;
 
 pub use dopri5::IntegrationError;
 pub use run::{integrate, Method, Run, RunOptions, State};
-pub use start::{on_steady_state, perturbed_start, Start};
+pub use start::{on_steady_state, perturbed_start, Start, StartError};

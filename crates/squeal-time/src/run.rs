@@ -1,4 +1,4 @@
-//! The time-integration run of SPEC §5: from an initial state, integrate until
+//! The time-integration run: from an initial state, integrate until
 //! the vibration envelope is stationary (RMS over successive windows), with a
 //! cap on simulated time, keeping the last stationary stretch sampled
 //! uniformly for spectra, limit cycles and amplitudes.
@@ -23,23 +23,23 @@ pub enum Method {
 #[derive(Clone, Debug)]
 pub struct RunOptions {
     pub method: Method,
-    /// Cap on simulated time [s].
+    /// Cap on simulated time \[s\].
     pub t_end: f64,
     /// Integrate exactly to `t_end`, without the stationarity stop.
     pub fixed_end: bool,
     pub rtol: f64,
-    /// Absolute tolerance on displacements [m]; velocities use atol·ω_ref.
+    /// Absolute tolerance on displacements \[m\]; velocities use atol·ω_ref.
     pub atol: f64,
     /// Reference angular frequency for the velocity tolerance and defaults.
     pub omega_ref: f64,
-    /// Step of the implicit scheme [s].
+    /// Step of the implicit scheme \[s\].
     pub dt: f64,
     /// ρ∞ of the implicit scheme.
     pub rho_inf: f64,
-    /// Sampling rate of the recorded signals [Hz] (RK; the implicit scheme
+    /// Sampling rate of the recorded signals \[Hz\] (RK; the implicit scheme
     /// records every step).
     pub fs: f64,
-    /// Length of one envelope window [s].
+    /// Length of one envelope window \[s\].
     pub window: f64,
     /// Stationary when this many successive window RMS values agree…
     pub stationary_windows: usize,
@@ -65,9 +65,9 @@ pub struct Run {
     /// Whether the stationarity test passed: at the stop, or with
     /// `fixed_end` over the last windows (false: stopped at `t_end` unsettled).
     pub stationary: bool,
-    /// Start of the recorded stationary stretch [s].
+    /// Start of the recorded stationary stretch \[s\].
     pub t_steady: f64,
-    /// Sampling rate of the record [Hz].
+    /// Sampling rate of the record \[Hz\].
     pub fs: f64,
     /// Recorded displacements: `u[dof][sample]`.
     pub u: Vec<Vec<f64>>,
@@ -78,7 +78,7 @@ pub struct Run {
     pub steps: usize,
     pub rejected: usize,
     pub evaluations: usize,
-    /// Wall time of the integration alone [s].
+    /// Wall time of the integration alone \[s\].
     pub wall_time_s: f64,
 }
 

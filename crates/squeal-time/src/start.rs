@@ -1,16 +1,26 @@
-//! The start of a time integration (SPEC §5): the static equilibrium at μ plus a
+//! The start of a time integration: the static equilibrium at μ plus a
 //! small perturbation along the unstable CEA modes; or a steady state's own
 //! state, to test by integration whether the brake stays on it.
 
 use squeal_core::harmonics::Coefficients;
 use squeal_core::model::Model;
-use squeal_stability::statics::{solve_static, StaticOptions};
+use squeal_stability::cea::CeaError;
+use squeal_stability::statics::{solve_static, StaticError, StaticOptions};
 use squeal_stability::FirstOrder;
+
+/// Why the start of an integration could not be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error("at μ = {mu}: {source}")]
+    Statics { mu: f64, source: StaticError },
+    #[error("CEA at μ = {mu}: {source}")]
+    Cea { mu: f64, source: CeaError },
+}
 
 /// A perturbed static state.
 #[derive(Clone, Debug)]
 pub struct Start {
-    /// Frequencies [Hz] of the modes perturbed (the unstable ones; the lowest
+    /// Frequencies \[Hz\] of the modes perturbed (the unstable ones; the lowest
     /// mode when none is unstable).
     pub frequencies_hz: Vec<f64>,
     /// Whether those modes are unstable.
@@ -19,20 +29,21 @@ pub struct Start {
     pub u_static: Vec<f64>,
     pub u0: Vec<f64>,
     pub v0: Vec<f64>,
-    /// Perturbation amplitude [m].
+    /// Perturbation amplitude \[m\].
     pub amplitude: f64,
 }
 
 /// U0 + A·Σ Re ψⱼ and A·Σ Re(sⱼψⱼ) over the unstable modes (unit-norm shapes);
 /// A defaults to 1e-3 of the largest static penetration (1e-6 m without
 /// contact).
-pub fn perturbed_start(model: &Model, mu: f64, amplitude: Option<f64>) -> Result<Start, String> {
-    let st = solve_static(model, mu, &StaticOptions::default()).map_err(|e| format!("at μ = {mu}: {e}"))?;
-    let fo =
-        FirstOrder::new(&model.mass, &model.damping_matrix(), &model.stiffness).map_err(|e| e.to_string())?;
+pub fn perturbed_start(model: &Model, mu: f64, amplitude: Option<f64>) -> Result<Start, StartError> {
+    let st = solve_static(model, mu, &StaticOptions::default())
+        .map_err(|source| StartError::Statics { mu, source })?;
+    let fo = FirstOrder::new(&model.mass, &model.damping_matrix(), &model.stiffness)
+        .map_err(|source| StartError::Cea { mu, source })?;
     let sp = fo
         .spectrum(&st.tangent, false)
-        .map_err(|e| format!("CEA at μ = {mu}: {e}"))?;
+        .map_err(|source| StartError::Cea { mu, source })?;
     let unstable: Vec<_> = sp.modes.iter().filter(|m| m.s.re > 0.0).collect();
     let pen = st
         .contacts

@@ -10,13 +10,26 @@ use serde::{Deserialize, Serialize};
 
 use super::harmonic_set::harmonic_set;
 
-/// U(t) = Σ_r cos[r]·cos((k_r·ω) t) + sin[r]·sin((k_r·ω) t).
+/// What is wrong with the shapes of a set of coefficients.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    #[error("k, cos and sin must have the same number of rows ({k}, {cos}, {sin})")]
+    RowCounts { k: usize, cos: usize, sin: usize },
+    #[error("k[{row}] has {len} entries for p = {p} frequencies")]
+    HarmonicLength { row: usize, len: usize, p: usize },
+    #[error("row {row} of cos/sin has the wrong number of dofs (expected {dofs})")]
+    DofCount { row: usize, dofs: usize },
+    #[error("cos/sin contain non-finite values")]
+    NonFinite,
+}
+
+/// U(t) = Σ_r cos\[r\]·cos((k_r·ω) t) + sin\[r\]·sin((k_r·ω) t).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Coefficients {
     pub k: Vec<Vec<i32>>,
-    /// cos[r][dof].
+    /// cos\[r\]\[dof\].
     pub cos: Vec<Vec<f64>>,
-    /// sin[r][dof].
+    /// sin\[r\]\[dof\].
     pub sin: Vec<Vec<f64>>,
 }
 
@@ -26,30 +39,28 @@ impl Coefficients {
         self.cos.first().map_or(0, Vec::len)
     }
 
-    /// Checks shapes; a message names what is wrong.
-    pub fn validate(&self, p: usize) -> Result<(), String> {
+    /// Checks the shapes for `p` fundamentals.
+    pub fn validate(&self, p: usize) -> Result<(), ShapeError> {
         let n = self.dofs();
         if self.k.is_empty() || self.k.len() != self.cos.len() || self.k.len() != self.sin.len() {
-            return Err(format!(
-                "k, cos and sin must have the same number of rows ({}, {}, {})",
-                self.k.len(),
-                self.cos.len(),
-                self.sin.len()
-            ));
+            return Err(ShapeError::RowCounts {
+                k: self.k.len(),
+                cos: self.cos.len(),
+                sin: self.sin.len(),
+            });
         }
-        if let Some(r) = self.k.iter().position(|k| k.len() != p) {
-            return Err(format!(
-                "k[{r}] has {} entries for p = {p} frequencies",
-                self.k[r].len()
-            ));
+        if let Some(row) = self.k.iter().position(|k| k.len() != p) {
+            return Err(ShapeError::HarmonicLength {
+                row,
+                len: self.k[row].len(),
+                p,
+            });
         }
-        if let Some(r) = (0..self.k.len()).find(|&r| self.cos[r].len() != n || self.sin[r].len() != n) {
-            return Err(format!(
-                "row {r} of cos/sin has the wrong number of dofs (expected {n})"
-            ));
+        if let Some(row) = (0..self.k.len()).find(|&r| self.cos[r].len() != n || self.sin[r].len() != n) {
+            return Err(ShapeError::DofCount { row, dofs: n });
         }
         if self.cos.iter().chain(&self.sin).flatten().any(|x| !x.is_finite()) {
-            return Err("cos/sin contain non-finite values".into());
+            return Err(ShapeError::NonFinite);
         }
         Ok(())
     }
@@ -120,7 +131,7 @@ impl Coefficients {
 
 impl Coefficients {
     /// The time-averaged kinetic energy ⟨½ u̇ᵀ M u̇⟩ = Σ_{k≠0} ¼ (k·ω)² (aₖᵀ M aₖ + bₖᵀ M bₖ)
-    /// [J] of the response with fundamentals `omega` [rad/s]: the "total
+    /// \[J\] of the response with fundamentals `omega` [rad/s]: the "total
     /// amplitude energy" of the μ sweep (paper Fig. 19 c). For the modal
     /// amplitudes of the paper it is the same up to a constant factor.
     pub fn mean_kinetic_energy(&self, omega: &[f64], m: &Mat<f64>) -> f64 {

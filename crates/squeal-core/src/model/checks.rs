@@ -8,7 +8,7 @@ use faer::{Mat, Side};
 use super::Model;
 
 /// How serious a finding is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
     Pass,

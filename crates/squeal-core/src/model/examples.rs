@@ -1,5 +1,5 @@
 //! Built-in lumped models, generated in the interchange format, for fast tests of
-//! every stage: the Hoffmann-type 2-dof mode-coupling model of SPEC §6 and a
+//! every stage: the Hoffmann-type 2-dof mode-coupling model and a
 //! 6-dof model with two friction instabilities at incommensurate frequencies.
 
 use faer::Mat;
@@ -9,8 +9,15 @@ use super::{Contact, Damping, Model};
 /// Names of the built-in examples.
 pub const NAMES: [&str; 2] = ["hoffmann", "two-mode"];
 
+/// A parameter the Hoffmann example does not have.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("unknown parameter `{key}` of the hoffmann example (m, k1, k2, k3, alpha1, alpha2 [deg], c, knl, load, mu)")]
+pub struct UnknownParameter {
+    pub key: String,
+}
+
 /// Parameters of the Hoffmann-type model: a pad of mass `m` held by two springs
-/// k1, k2 at angles α1, α2 [rad] to the sliding (x) direction, pressed with force
+/// k1, k2 at angles α1, α2 \[rad\] to the sliding (x) direction, pressed with force
 /// `load` onto a rigid, sliding counterface through the contact spring k3
 /// (a contact element with kl = k3 and cubic term `knl`), with viscous damping
 /// `c` on both dofs. Dof 0 = x (tangent), dof 1 = y (normal).
@@ -46,7 +53,7 @@ impl Default for HoffmannParams {
 }
 
 impl HoffmannParams {
-    /// k11, k12, k22 of SPEC §6 (k22 includes k3).
+    /// The stiffness entries k11, k12, k22 of the pad (k22 includes k3).
     pub fn k_entries(&self) -> (f64, f64, f64) {
         let (c1, s1) = (self.alpha1.cos(), self.alpha1.sin());
         let (c2, s2) = (self.alpha2.cos(), self.alpha2.sin());
@@ -56,7 +63,7 @@ impl HoffmannParams {
         (k11, k12, k22)
     }
 
-    /// Undamped flutter onset μ = [(k11 − k22)² + 4 k12²] / (4 k12 k3) (SPEC §6).
+    /// Undamped flutter onset μ = [(k11 − k22)² + 4 k12²] / (4 k12 k3).
     pub fn critical_mu_undamped(&self) -> f64 {
         let (k11, k12, k22) = self.k_entries();
         ((k11 - k22).powi(2) + 4.0 * k12 * k12) / (4.0 * k12 * self.k3)
@@ -72,7 +79,7 @@ impl HoffmannParams {
     }
 
     /// Sets one parameter by name (angles in degrees). Errors name the key.
-    pub fn set(&mut self, key: &str, value: f64) -> Result<(), String> {
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), UnknownParameter> {
         match key {
             "m" => self.m = value,
             "k1" => self.k1 = value,
@@ -84,7 +91,7 @@ impl HoffmannParams {
             "knl" => self.knl = value,
             "load" => self.load = value,
             "mu" => self.mu = value,
-            _ => return Err(format!("unknown parameter `{key}` of the hoffmann example (m, k1, k2, k3, alpha1, alpha2 [deg], c, knl, load, mu)")),
+            _ => return Err(UnknownParameter { key: key.to_string() }),
         }
         Ok(())
     }

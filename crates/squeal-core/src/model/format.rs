@@ -1,4 +1,4 @@
-//! The interchange format of SPEC §2: a TOML file plus Matrix Market files beside
+//! The model format (docs/model-format.md): a TOML file plus Matrix Market files beside
 //! it. [`read_model`] checks every field and names the file and the field of the
 //! first problem; [`write_model`] writes the exact same model back (matrices in
 //! the shortest round-trip decimal form, so a model read back is bit-identical).
@@ -417,7 +417,7 @@ pub fn write_model(model: &Model, dir: &Path, stem: &str) -> std::io::Result<Wri
     };
     let body = toml::to_string(&raw).map_err(std::io::Error::other)?;
     let text = format!(
-        "# squeal reduced model (SPEC §2): {} dofs, {} contact elements.\n# Matrices beside this file in Matrix Market format; dofs are 0-based.\n\n{body}",
+        "# squeal reduced model (docs/model-format.md): {} dofs, {} contact elements.\n# Matrices beside this file in Matrix Market format; dofs are 0-based.\n\n{body}",
         model.dofs(),
         model.contacts.len()
     );

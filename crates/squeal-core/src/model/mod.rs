@@ -3,7 +3,7 @@
 //! (docs/model-format.md).
 //!
 //! This is the only thing the numerical parts see. It is read from and written to
-//! the interchange format (TOML + Matrix Market) by [`format`], checked by
+//! the interchange format (TOML + Matrix Market) by [`format`](mod@format), checked by
 //! [`checks`], and the lumped test models live in [`examples`].
 
 pub mod checks;
@@ -46,6 +46,21 @@ pub struct Model {
 }
 
 impl Model {
+    /// Reads a model file (TOML and the matrix files it names; docs/model-format.md).
+    pub fn read(path: impl AsRef<std::path::Path>) -> Result<Model, ModelError> {
+        format::read_model(path.as_ref())
+    }
+
+    /// Writes the model in canonical form into `dir` as `STEM.toml` and its
+    /// Matrix Market files.
+    pub fn write(
+        &self,
+        dir: impl AsRef<std::path::Path>,
+        stem: &str,
+    ) -> std::io::Result<format::WrittenModel> {
+        format::write_model(self, dir.as_ref(), stem)
+    }
+
     /// Number of dofs.
     pub fn dofs(&self) -> usize {
         self.mass.nrows()

@@ -1,6 +1,6 @@
 //! The contact and friction law of the paper, eqs. (2)–(3), with the sign conventions of docs/model-format.md.
 //!
-//! Penetration δ = u[pad_normal] − u[disc_normal] − gap. The contact force is
+//! Penetration δ = u\[pad_normal\] − u\[disc_normal\] − gap. The contact force is
 //! F_c = kl·δ + knl·δ³ for δ > 0 and 0 otherwise (eq. 2); the friction force is
 //! μ·F_c·sgn(v_r) with a constant sliding sense (eq. 3). The physical forces are
 //! −F_c on the pad normal dof, +F_c on the disc normal dof, +μ·F_c·sliding on the
@@ -29,7 +29,7 @@ pub struct Contact {
     pub knl: f64,
     /// sgn(v_r): +1 or −1, the sense of the disc's sliding on the pad tangent dof.
     pub sliding: f64,
-    /// Initial gap [m].
+    /// Initial gap \[m\].
     pub gap: f64,
 }
 

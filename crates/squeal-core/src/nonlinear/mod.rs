@@ -16,7 +16,7 @@ use faer::Mat;
 
 /// The scalar-gap structure of an element whose force is
 /// `F_local = b · f(δ)` with `δ = a · u_local − gap` (a contact element): it lets
-/// the harmonic balance condense the problem onto the gaps (SPEC §4).
+/// the harmonic balance condense the problem onto the gaps.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScalarGap {
     /// δ = Σ a_i u_i − gap over the element's local dofs.

@@ -1,4 +1,4 @@
-//! The nonlinear damping of the van der Pol test oscillators of SPEC §6:
+//! The nonlinear damping of the van der Pol test oscillators:
 //! ẍ − ε(1 − x²)ẋ + ω²x = 0 has F_nl = −ε(1 − x²)ẋ on its dof. A velocity
 //! dependent law, to show and test that such laws plug into [`ForceElement`].
 

@@ -9,10 +9,13 @@ use squeal_stability::statics::{solve_static, StaticOptions};
 
 use super::error::{SolveError, MAX_FUNDAMENTALS, MAX_GRID_SAMPLES, MAX_NH};
 use super::settings::{Condensation, ModeChoice, Settings};
+use crate::condense::Partition;
 use crate::constraint::Linearization;
+use crate::gap_condensation::GapProblem;
 use crate::gchbm::GchbmOptions;
 use crate::initialization::{estimate_eta, unstable_start_modes, StartMode};
-use crate::{GapProblem, HarmonicBalance, HbProblem, Partition};
+use crate::problem::HarmonicBalance;
+use crate::residual::HbProblem;
 
 /// The problem at a condensation level.
 pub fn make_problem<'a>(

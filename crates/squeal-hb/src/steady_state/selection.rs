@@ -13,7 +13,7 @@
 //! is continued beyond it ([`continue_to_steady_state`]) to the next cycle, up
 //! to [`MAX_ALTERNATIVES`] times; a cycle that is still unstable with a growing
 //! Floquet perturbation leads to the torus started from that perturbation
-//! ([`torus_from_cycle`]).
+//! (`torus_from_cycle`).
 
 use faer::c64;
 use squeal_core::model::Model;

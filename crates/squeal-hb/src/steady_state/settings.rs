@@ -6,12 +6,13 @@ use serde::{Deserialize, Serialize};
 use crate::constraint::Linearization;
 
 /// Which unknowns the harmonic balance keeps.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Condensation {
     /// All dofs.
     None,
     /// The nonlinear dofs (eqs. 32–36).
+    #[default]
     Nonlinear,
     /// The contact gaps: one unknown per contact element and coefficient,
     /// every dof recovered from them (docs/method.md, "Gap condensation").
@@ -26,7 +27,7 @@ pub enum ModeChoice {
     Auto,
     /// The p most unstable.
     Count(usize),
-    /// The unstable modes nearest to these frequencies [Hz].
+    /// The unstable modes nearest to these frequencies \[Hz\].
     Select(Vec<f64>),
 }
 

@@ -111,7 +111,7 @@ pub fn torus_of_cycle(
 /// The steady state at `mu` started from `warm` (same p and Nh, its Nτ):
 /// GCHBM from the warm point, then the same finish as
 /// [`solve_steady_state`]. The J₂ modes are the warm point's own
-/// fundamental shapes ([`warm_problem`]); a non-converged result is returned
+/// fundamental shapes (`starts::warm_problem`); a non-converged result is returned
 /// as such (the caller may start afresh).
 pub fn solve_warm(
     model: &Model,
@@ -195,7 +195,7 @@ fn solve_saying(
 }
 
 /// The steady state at `mu` from a fit of a time integration's stationary
-/// record ([`super::record_fit`], same p and Nh): the weakest fundamental's
+/// record (`squeal_time::record_fit`, same p and Nh): the weakest fundamental's
 /// growth rate driven to 0 at its fitted amplitude with the others free
 /// ([`settle_one_amplitude`]; every amplitude held,
 /// [`amplitude_controlled`], if that fails), GCHBM from the σ = 0 point, and

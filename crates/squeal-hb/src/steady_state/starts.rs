@@ -191,7 +191,7 @@ pub(super) fn warm_problem<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::HbProblem;
+    use crate::residual::HbProblem;
     use squeal_core::harmonics::{harmonic_set, synthesize};
     use squeal_core::test_problems::van_der_pol;
 

@@ -189,7 +189,7 @@ impl SteadyState {
         self.verdict().to_string()
     }
 
-    /// Fundamentals [Hz].
+    /// Fundamentals \[Hz\].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.solution
             .omega

@@ -18,11 +18,11 @@ use squeal_core::nonlinear::contact::ContactElement;
 pub struct ContactState {
     pub index: usize,
     pub closed: bool,
-    /// δ = u[pad_normal] − u[disc_normal] − gap [m] (negative: open).
+    /// δ = u\[pad_normal\] − u\[disc_normal\] − gap \[m\] (negative: open).
     pub penetration: f64,
-    /// F_c = kl·δ + knl·δ³ [N] (eq. 2).
+    /// F_c = kl·δ + knl·δ³ \[N\] (eq. 2).
     pub normal_force: f64,
-    /// μ·F_c·sliding [N], acting on the pad tangent dof (eq. 3).
+    /// μ·F_c·sliding \[N\], acting on the pad tangent dof (eq. 3).
     pub friction_force: f64,
     /// dF_c/dδ [N/m] at the solution: the contact's tangent stiffness.
     pub tangent_stiffness: f64,

@@ -24,6 +24,14 @@ pub struct CaseChoice {
     pub transitions: Vec<(f64, f64, usize, usize)>,
 }
 
+impl CaseChoice {
+    /// The first transition from two modes or more to one: (μ before, μ
+    /// after, p before, p after).
+    pub fn drop_to_one(&self) -> Option<&(f64, f64, usize, usize)> {
+        self.transitions.iter().find(|t| t.2 >= 2 && t.3 == 1)
+    }
+}
+
 /// Chooses the three study μ from the CEA onsets (Hopf points where a mode
 /// turns unstable, any order) and the solved sweep points (any order):
 /// - case 1: the first solved grid point past the second onset whose steady

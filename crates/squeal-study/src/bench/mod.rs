@@ -1,0 +1,388 @@
+//! The benchmarks of docs/performance.md, measured in one run on this
+//! machine and reported as ratios:
+//!
+//! - B1: one GCHBM solve of the brake at the first study μ, from the CEA
+//!   start, with the solver's own per-stage split;
+//! - B2: the GCHBM μ sweep of the study, total and per point;
+//! - B3: the time integration of the same model at the same μ, and B3 / B1;
+//! - B4: our Dormand–Prince integrator against scipy's `solve_ivp` (DOP853)
+//!   on the two-mode model, same tolerances and interval
+//!   (`tests/python/scipy_integrate.py`, which runs the `squeal` binary);
+//! - B5: scaling on generated pad chains ([`scaling`]);
+//! - the compute limit: the machine's dense-LU rate, and the time one
+//!   factorization of B1's Jacobian takes at that rate ([`limit`]).
+
+pub mod limit;
+pub mod scaling;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use squeal_core::model::format;
+use squeal_core::profile::StageTimes;
+use squeal_hb::steady_state::{Condensation, Settings};
+use squeal_time::Method;
+
+use crate::build::write_build;
+use crate::integrate::{integrate, IntegrateRequest};
+use crate::results::{read_json, write_json, ResultFileError, VERSION};
+use crate::solve::{solve, SolveRequest, SolveStart};
+use crate::source::{build_brake, example, load_case, SourceError};
+use crate::sweep::{run_sweep, SweepRequest};
+pub use limit::{lu_rate, DenseLu};
+pub use scaling::{Scaling, ScalingSettings};
+
+/// What to measure.
+#[derive(Clone, Debug)]
+pub struct BenchSettings {
+    /// Output folder (bench.json and every part's results).
+    pub out: PathBuf,
+    /// Friction coefficient of B1 and B3.
+    pub mu: f64,
+    /// The μ grid of B2.
+    pub sweep_grid: Vec<f64>,
+    /// Simulated time of B4 \[s\] on the two-mode model.
+    pub b4_t_end: f64,
+    /// Run B3 (the brake's time integration takes minutes).
+    pub time_integration: bool,
+    /// B5, or none.
+    pub scaling: Option<ScalingSettings>,
+    /// The `squeal` binary (B4 and B5 run it in processes of their own).
+    pub exe: PathBuf,
+    /// The scipy comparison script of B4.
+    pub scipy_script: PathBuf,
+}
+
+/// B1: one GCHBM solve of the brake.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SolveBench {
+    pub mu: f64,
+    pub p: usize,
+    pub nh: usize,
+    pub unknowns: usize,
+    pub frequencies_hz: Vec<f64>,
+    pub converged: bool,
+    pub wall_time_s: f64,
+    /// The solve with its model already in memory (the process, once, before).
+    pub process_wall_s: f64,
+    pub gchbm_iterations: usize,
+    pub amplitude_control_steps: usize,
+    pub wall_per_iteration_s: f64,
+    pub selection: String,
+    pub stage_times: StageTimes,
+}
+
+/// B2: the GCHBM sweep.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SweepBench {
+    pub grid: Vec<f64>,
+    pub points: usize,
+    pub solved: usize,
+    pub warm_starts: usize,
+    pub wall_time_s: f64,
+    pub per_point_s: f64,
+    pub per_warm_point_s: Option<f64>,
+}
+
+/// B3: the brake's time integration.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TimeBench {
+    pub method: String,
+    pub stationary: bool,
+    pub t_end: f64,
+    pub steps: usize,
+    pub wall_time_s: f64,
+    pub frequencies_hz: Vec<f64>,
+}
+
+/// B4 as the scipy script writes it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ScipyBench {
+    pub model: String,
+    pub mu: f64,
+    pub t_start: f64,
+    pub t_end: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    pub repeat: usize,
+    pub squeal: serde_json::Map<String, serde_json::Value>,
+    pub scipy: serde_json::Map<String, serde_json::Value>,
+    pub ratio_scipy_over_squeal: ScipyRatio,
+    pub final_state_rel_difference: StateDifference,
+}
+
+/// scipy's wall time over ours.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ScipyRatio {
+    /// Integration against integration.
+    pub integration: Option<f64>,
+    /// Against our whole process.
+    pub process: f64,
+}
+
+/// The final states' relative difference.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StateDifference {
+    pub u: f64,
+    pub v: f64,
+}
+
+/// `bench.json`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct BenchFile {
+    pub squeal_version: String,
+    pub b1_gchbm: Option<SolveBench>,
+    pub b2_sweep: Option<SweepBench>,
+    pub b3_time_integration: Option<TimeBench>,
+    pub b3_over_b1: Option<f64>,
+    pub b4_scipy: Option<ScipyBench>,
+    pub b5_scaling: Option<Scaling>,
+    pub dense_lu: Option<DenseLu>,
+    pub notes: Vec<String>,
+}
+
+/// Why the benchmarks stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Source(#[from] SourceError),
+    #[error(transparent)]
+    File(#[from] ResultFileError),
+    #[error("benchmark {name}: {message}")]
+    Part { name: &'static str, message: String },
+}
+
+/// Runs the benchmarks of `b`, each part announced to `progress`; writes
+/// `bench.json` and returns it.
+pub fn run_bench(b: &BenchSettings, progress: &mut dyn FnMut(&str)) -> Result<BenchFile, BenchError> {
+    std::fs::create_dir_all(&b.out).map_err(|source| ResultFileError::Write {
+        path: b.out.clone(),
+        source,
+    })?;
+    let mut f = BenchFile {
+        squeal_version: VERSION.into(),
+        ..BenchFile::default()
+    };
+    progress("model: the built-in brake");
+    let model_dir = b.out.join("model");
+    let t0 = Instant::now();
+    let case = load_case(None, &[]).map_err(SourceError::from)?;
+    let brake = build_brake(&case, &mut |_| {}).map_err(SourceError::from)?;
+    write_build(&brake, &case, &model_dir, None, t0).map_err(|e| BenchError::Part {
+        name: "model",
+        message: e.to_string(),
+    })?;
+    let model = brake.model;
+    let name = model_dir.join("brake.toml").display().to_string();
+    let settings = Settings {
+        condense: Condensation::Gaps,
+        ..Settings::default()
+    };
+    progress(&format!("B1: GCHBM of the brake at μ = {}", b.mu));
+    let b1 = b1_solve(&model, &name, b.mu, &settings)?;
+    progress(&format!("B2: GCHBM sweep over {} points", b.sweep_grid.len()));
+    f.b2_sweep = Some(b2_sweep(&model, &name, b, &settings)?);
+    if b.time_integration {
+        progress("B3: time integration of the brake");
+        let b3 = b3_integrate(
+            &model,
+            &name,
+            b.mu,
+            b1.frequencies_hz.first().copied().unwrap_or(1000.0),
+        )?;
+        f.b3_over_b1 = Some(b3.wall_time_s / b1.wall_time_s);
+        f.b3_time_integration = Some(b3);
+    }
+    progress("B4: squeal rk against scipy DOP853 on the two-mode model");
+    match b4_scipy(b) {
+        Ok(s) => f.b4_scipy = Some(s),
+        Err(note) => f.notes.push(note),
+    }
+    if let Some(sc) = &b.scaling {
+        f.b5_scaling = Some(scaling::run(sc, &b.exe, &b.out.join("b5"), progress)?);
+    }
+    let (seconds, rate) = lu_rate(limit::LU_SIZE, 5);
+    f.dense_lu = Some(DenseLu::new(seconds, rate, b1.unknowns, b1.wall_per_iteration_s));
+    f.b1_gchbm = Some(b1);
+    write_json(&b.out.join("bench.json"), &f)?;
+    Ok(f)
+}
+
+fn b1_solve(
+    model: &squeal_core::Model,
+    name: &str,
+    mu: f64,
+    settings: &Settings,
+) -> Result<SolveBench, BenchError> {
+    let t0 = Instant::now();
+    let req = SolveRequest {
+        mu: Some(mu),
+        settings: settings.clone(),
+        start: SolveStart::Fresh,
+    };
+    let s = solve(model, name, &req, &mut |_| {}).map_err(|e| BenchError::Part {
+        name: "B1",
+        message: e.to_string(),
+    })?;
+    let process = t0.elapsed().as_secs_f64();
+    let v = &s.file;
+    let amp_steps = v.amplitude_control.as_ref().map_or(0, |a| a.steps.len());
+    Ok(SolveBench {
+        mu,
+        p: v.p,
+        nh: v.nh,
+        unknowns: v.unknowns,
+        frequencies_hz: v.frequencies_hz.clone(),
+        converged: v.converged,
+        wall_time_s: v.wall_time_s,
+        process_wall_s: process,
+        gchbm_iterations: v.iterations,
+        amplitude_control_steps: amp_steps,
+        wall_per_iteration_s: v.wall_time_s / (v.iterations + amp_steps).max(1) as f64,
+        selection: v.selection.clone(),
+        stage_times: v.stage_times,
+    })
+}
+
+fn b2_sweep(
+    model: &squeal_core::Model,
+    name: &str,
+    b: &BenchSettings,
+    settings: &Settings,
+) -> Result<SweepBench, BenchError> {
+    let out = b.out.join("b2");
+    let _ = std::fs::remove_dir_all(&out);
+    let req = SweepRequest {
+        grid: b.sweep_grid.clone(),
+        settings: settings.clone(),
+        out,
+        resume: false,
+        shard: None,
+    };
+    let sw = run_sweep(model, name, &req, &mut |_| {})?;
+    let times: Vec<f64> = sw.points.iter().map(|p| p.wall_time_s).collect();
+    let warm: Vec<f64> = sw
+        .points
+        .iter()
+        .filter(|p| p.warm)
+        .map(|p| p.wall_time_s)
+        .collect();
+    Ok(SweepBench {
+        grid: b.sweep_grid.clone(),
+        points: sw.points.len(),
+        solved: sw.solved,
+        warm_starts: sw.warm_starts,
+        wall_time_s: sw.wall_time_s,
+        per_point_s: times.iter().sum::<f64>() / times.len().max(1) as f64,
+        per_warm_point_s: (!warm.is_empty()).then(|| warm.iter().sum::<f64>() / warm.len() as f64),
+    })
+}
+
+/// Steps per period of B3's implicit integration.
+const B3_STEPS_PER_PERIOD: f64 = 48.0;
+/// Simulated time of B3 [s].
+const B3_T_END: f64 = 4.0;
+
+fn b3_integrate(model: &squeal_core::Model, name: &str, mu: f64, f_hz: f64) -> Result<TimeBench, BenchError> {
+    let req = IntegrateRequest {
+        mu: Some(mu),
+        method: Method::Implicit,
+        dt: Some(1.0 / (B3_STEPS_PER_PERIOD * 1.02 * f_hz)),
+        t_end: Some(B3_T_END),
+        ..IntegrateRequest::default()
+    };
+    let it = integrate(model, name, &req, &mut |_, _| {}, &mut |_| {}).map_err(|e| BenchError::Part {
+        name: "B3",
+        message: e.to_string(),
+    })?;
+    let t = &it.file;
+    Ok(TimeBench {
+        method: "implicit generalized-α, 48 steps per period".into(),
+        stationary: t.stationary,
+        t_end: t.t_end,
+        steps: t.steps,
+        wall_time_s: t.wall_time_s,
+        frequencies_hz: t.response.frequencies_hz.clone(),
+    })
+}
+
+/// B4, or why it was skipped.
+fn b4_scipy(b: &BenchSettings) -> Result<ScipyBench, String> {
+    let dir = b.out.join("two-mode");
+    let model = example("two-mode", &[], &mut |_| {}).map_err(|e| e.to_string())?;
+    let w = format::write_model(&model, &dir, "two-mode").map_err(|e| e.to_string())?;
+    let json = b.out.join("b4.json");
+    let p = |x: &Path| x.display().to_string();
+    let out = std::process::Command::new("python3")
+        .arg(&b.scipy_script)
+        .args(["bench", &p(&w.toml), "--squeal", &p(&b.exe), "--mu", "0.3"])
+        .args([
+            "--t-end",
+            &b.b4_t_end.to_string(),
+            "--repeat",
+            "3",
+            "--json",
+            &p(&json),
+        ])
+        .output()
+        .map_err(|e| format!("B4 skipped: cannot run python3: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "B4 skipped: the scipy script failed: {}",
+            String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("")
+        ));
+    }
+    read_json(&json, "scipy benchmark", "").map_err(|e| format!("B4 skipped: {e}"))
+}
+
+/// The benchmarks as a table of what was measured and the ratios.
+pub fn table(f: &BenchFile) -> String {
+    let mut t = String::from("| benchmark | measured | ratio |\n|---|---|---|\n");
+    if let Some(b1) = &f.b1_gchbm {
+        t += &format!(
+            "| B1 GCHBM, brake, μ = {}, {} unknowns | {:.1} s, {} iterations + {} amplitude steps, {:.2} s each | |\n",
+            b1.mu, b1.unknowns, b1.wall_time_s, b1.gchbm_iterations, b1.amplitude_control_steps, b1.wall_per_iteration_s
+        );
+        let st = &b1.stage_times;
+        let staged = st.floquet_s + st.condensation_s + st.eigen_s + st.aft_s + st.linear_solve_s;
+        t += &format!(
+            "| B1 split | Hill (Floquet) {:.2} s, condensation {:.2} s, J₂ eigenpairs {:.2} s, AFT {:.2} s, linear solves {:.2} s, rest {:.2} s | |\n",
+            st.floquet_s, st.condensation_s, st.eigen_s, st.aft_s, st.linear_solve_s, b1.wall_time_s - staged
+        );
+    }
+    if let Some(b2) = &f.b2_sweep {
+        t += &format!(
+            "| B2 sweep, {} points | {:.1} s per point, {} | |\n",
+            b2.points,
+            b2.per_point_s,
+            b2.per_warm_point_s
+                .map_or("no warm point".to_string(), |w| format!(
+                    "{w:.1} s per warm point"
+                ))
+        );
+    }
+    if let (Some(b3), Some(r)) = (&f.b3_time_integration, f.b3_over_b1) {
+        t += &format!(
+            "| B3 time integration | {:.1} s | B3 / B1 = {r:.1} |\n",
+            b3.wall_time_s
+        );
+    }
+    if let Some(r) = f
+        .b4_scipy
+        .as_ref()
+        .and_then(|b| b.ratio_scipy_over_squeal.integration)
+    {
+        t += &format!("| B4 squeal rk vs scipy DOP853, two-mode model | | scipy / squeal = {r:.1} |\n");
+    }
+    if let Some(sc) = &f.b5_scaling {
+        t += &scaling::table(sc);
+    }
+    if let Some(lu) = &f.dense_lu {
+        t += &lu.table_row();
+    }
+    for n in &f.notes {
+        t += &format!("note: {n}\n");
+    }
+    t
+}
