@@ -129,7 +129,10 @@ fn failure(e: IntegrateError) -> Failure {
             path.display()
         ),
         IntegrateError::File(f) if f.is_bad_input() => return Failure::bad_input(anyhow::anyhow!("{f}")),
-        IntegrateError::Numerics(m) => return Failure::not_converged(anyhow::anyhow!("{m}")),
+        IntegrateError::Integration(squeal::time_integration::IntegrationError::StepUnderflow { .. }) => {
+            return Failure::not_converged(anyhow::anyhow!("{e} (--method implicit)"))
+        }
+        IntegrateError::Start(_) | IntegrateError::Integration(_) => return Failure::not_converged(e),
         _ => e.to_string(),
     };
     if e.is_bad_input() {

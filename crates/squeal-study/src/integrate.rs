@@ -12,7 +12,10 @@ use squeal_core::SecondOrderSystem;
 use squeal_hb::steady_state::default_n_tau;
 use squeal_time::record_fit::fit_record;
 use squeal_time::response::{summarize, ResponseSummary};
-use squeal_time::{integrate as run_integration, on_steady_state, perturbed_start, Method, Run, RunOptions};
+use squeal_time::{
+    integrate as run_integration, on_steady_state, perturbed_start, IntegrationError, Method, Run,
+    RunOptions, Start, StartError,
+};
 
 use crate::report::plot::{self, Color, Figure, Panel, Series};
 use crate::report::spectra::psd_series;
@@ -105,16 +108,19 @@ pub enum IntegrateError {
     File(#[from] ResultFileError),
     #[error("the mass matrix is singular")]
     SingularMass,
-    /// The statics, the CEA or the integrator failed.
-    #[error("{0}")]
-    Numerics(String),
+    /// The statics or the CEA of the start failed.
+    #[error(transparent)]
+    Start(#[from] StartError),
+    /// The integrator failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
 }
 
 impl IntegrateError {
     /// Whether the input is at fault (else the numerics).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            IntegrateError::Numerics(_) => false,
+            IntegrateError::Start(_) | IntegrateError::Integration(_) => false,
             IntegrateError::File(e) => e.is_bad_input(),
             _ => true,
         }
@@ -177,53 +183,10 @@ pub fn integrate(
     progress: &mut dyn FnMut(&str),
 ) -> Result<Integrated, IntegrateError> {
     check(req)?;
-    // The solution to start on: its μ is the default, and the only one
-    // accepted (at another μ it is not a steady state).
-    let from = match &req.from {
-        None => None,
-        Some(path) => {
-            let sol = SolutionFile::read(path)?.start(path, 3, None, model.dofs())?;
-            if let Some(m) = req
-                .mu
-                .filter(|m| (m - sol.mu).abs() > 1e-12 * sol.mu.abs().max(1.0))
-            {
-                return Err(IntegrateError::OtherMu {
-                    mu: m,
-                    path: path.clone(),
-                    solved: sol.mu,
-                });
-            }
-            Some((path, sol.previous.warm, sol.mu))
-        }
-    };
-    let mu = req.mu.or(from.as_ref().map(|f| f.2)).unwrap_or(model.mu);
-    if !(mu.is_finite() && mu >= 0.0) {
-        return Err(IntegrateError::Friction(mu));
-    }
-    if let Some(&dof) = req.dofs.iter().find(|&&d| d >= model.dofs()) {
-        return Err(IntegrateError::Dof {
-            dof,
-            dofs: model.dofs(),
-        });
-    }
-    let start =
-        perturbed_start(model, mu, req.perturbation).map_err(|e| IntegrateError::Numerics(e.to_string()))?;
-    let start = match &from {
-        None => start,
-        Some((path, sol, _)) => {
-            let omega: Vec<f64> = sol
-                .frequencies_hz
-                .iter()
-                .map(|f| 2.0 * std::f64::consts::PI * f)
-                .collect();
-            on_steady_state(start, &sol.coefficients, &omega).ok_or_else(|| IntegrateError::NotAState {
-                path: path.to_path_buf(),
-            })?
-        }
-    };
+    let (mu, start, from) = initial_state(model, req)?;
     let started_from = match &from {
         None => "the perturbed static equilibrium".to_string(),
-        Some((path, ..)) => format!("the steady state in {}", path.display()),
+        Some(path) => format!("the steady state in {}", path.display()),
     };
     if !start.unstable {
         progress(&format!(
@@ -251,9 +214,7 @@ pub fn integrate(
     let t_end = opt.t_end;
     let run = run_integration(&sys, &start.u_static, &start.u0, &start.v0, &opt, &mut |t| {
         on_time(t, t_end)
-    })
-    .map_err(|e| IntegrateError::Numerics(e.to_string()))?;
-    let summary = summarize(&run.u, &run.v, run.fs, 12);
+    })?;
     let dofs = if req.dofs.is_empty() {
         model
             .contacts
@@ -263,12 +224,79 @@ pub fn integrate(
     } else {
         req.dofs.clone()
     };
-    let file = IntegrateFile {
+    let file = record(model_name, mu, opt.method, &run, &dofs, started_from);
+    Ok(Integrated {
+        file,
+        run,
+        dofs,
+        start_modes: start.frequencies_hz.len(),
+        unstable: start.unstable,
+    })
+}
+
+/// μ and the state the integration starts from: the perturbed equilibrium,
+/// or the steady state of `req.from` (whose μ is the default, and the only
+/// one accepted: at another μ it is not a steady state), with its path.
+fn initial_state(
+    model: &Model,
+    req: &IntegrateRequest,
+) -> Result<(f64, Start, Option<PathBuf>), IntegrateError> {
+    let from = match &req.from {
+        None => None,
+        Some(path) => {
+            let sol = SolutionFile::read(path)?.start(path, 3, None, model.dofs())?;
+            if let Some(m) = req
+                .mu
+                .filter(|m| (m - sol.mu).abs() > 1e-12 * sol.mu.abs().max(1.0))
+            {
+                return Err(IntegrateError::OtherMu {
+                    mu: m,
+                    path: path.clone(),
+                    solved: sol.mu,
+                });
+            }
+            Some((path, sol.previous.warm, sol.mu))
+        }
+    };
+    let mu = req.mu.or(from.as_ref().map(|f| f.2)).unwrap_or(model.mu);
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(IntegrateError::Friction(mu));
+    }
+    if let Some(&dof) = req.dofs.iter().find(|&&d| d >= model.dofs()) {
+        return Err(IntegrateError::Dof {
+            dof,
+            dofs: model.dofs(),
+        });
+    }
+    let start = perturbed_start(model, mu, req.perturbation)?;
+    let Some((path, sol, _)) = from else {
+        return Ok((mu, start, None));
+    };
+    let omega: Vec<f64> = sol
+        .frequencies_hz
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    let start = on_steady_state(start, &sol.coefficients, &omega)
+        .ok_or_else(|| IntegrateError::NotAState { path: path.clone() })?;
+    Ok((mu, start, Some(path.clone())))
+}
+
+/// `integrate.json` of the run, its record summarized, the signals of `dofs`.
+fn record(
+    model_name: &str,
+    mu: f64,
+    method: Method,
+    run: &Run,
+    dofs: &[usize],
+    started_from: String,
+) -> IntegrateFile {
+    IntegrateFile {
         squeal_version: VERSION.into(),
         command: "integrate".into(),
         model: model_name.into(),
         mu,
-        method: opt.method,
+        method,
         stationary: run.stationary,
         t_steady: run.t_steady,
         t_end: run.last.t,
@@ -278,10 +306,10 @@ pub fn integrate(
         wall_time_s: run.wall_time_s,
         fs: run.fs,
         started_from,
-        response: summary,
+        response: summarize(&run.u, &run.v, run.fs, 12),
         envelope: run.envelope.clone(),
         signals: Signals {
-            dofs: dofs.clone(),
+            dofs: dofs.to_vec(),
             t0: run.t_steady,
             fs: run.fs,
             u: dofs.iter().map(|&d| run.u[d].clone()).collect(),
@@ -289,14 +317,7 @@ pub fn integrate(
         },
         initial_state: run.initial.clone(),
         final_state: run.last.clone(),
-    };
-    Ok(Integrated {
-        file,
-        run,
-        dofs,
-        start_modes: start.frequencies_hz.len(),
-        unstable: start.unstable,
-    })
+    }
 }
 
 /// The run's options from the request and the start's modes (`freqs` [Hz],

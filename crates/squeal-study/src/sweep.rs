@@ -92,10 +92,7 @@ pub fn run_sweep(
     let range = req.shard.map_or(0..grid.len(), |s| s.range(grid.len()));
     let key = sweep_key(model_name, &req.settings);
     let dir = req.out.join("points");
-    std::fs::create_dir_all(&dir).map_err(|source| ResultFileError::Write {
-        path: dir.clone(),
-        source,
-    })?;
+    crate::results::create_dir(&dir)?;
     let clock = std::time::Instant::now();
     let mut points: Vec<SweepPointFile> = Vec::with_capacity(grid.len());
     let mut prev: Option<Previous> = None;

@@ -44,7 +44,7 @@ impl Default for Dopri5Options {
 /// An integration failure.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum IntegrationError {
-    #[error("step size underflow at t = {t:e} (h = {h:e}): the problem is too stiff for the explicit scheme or the solution blows up; try --method implicit")]
+    #[error("step size underflow at t = {t:e} (h = {h:e}): the problem is too stiff for the explicit scheme or the solution blows up; try the implicit scheme")]
     StepUnderflow { t: f64, h: f64 },
     #[error("non-finite state at t = {t:e}: the solution diverged")]
     NonFinite { t: f64 },

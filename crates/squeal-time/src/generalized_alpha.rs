@@ -210,7 +210,7 @@ impl GeneralizedAlpha {
         Err(IntegrationError::Newton {
             t: self.t + h,
             why: format!(
-                "no convergence in {} iterations; reduce the step (--dt)",
+                "no convergence in {} iterations; reduce the time step",
                 self.opt.max_newton
             ),
         })

@@ -106,10 +106,35 @@ pub struct ScipyBench {
     pub rtol: f64,
     pub atol: f64,
     pub repeat: usize,
-    pub squeal: serde_json::Map<String, serde_json::Value>,
-    pub scipy: serde_json::Map<String, serde_json::Value>,
+    pub squeal: ScipySqueal,
+    pub scipy: ScipySide,
     pub ratio_scipy_over_squeal: ScipyRatio,
     pub final_state_rel_difference: StateDifference,
+}
+
+/// Our side of B4: the `squeal integrate` runs the script timed.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ScipySqueal {
+    pub binary: String,
+    pub method: String,
+    pub steps: Option<usize>,
+    pub rhs_evaluations: Option<usize>,
+    /// The fastest integration (its own `wall_time_s`) and whole process \[s\].
+    pub wall_time_s: f64,
+    pub process_wall_s: f64,
+    pub wall_time_s_all: Vec<f64>,
+    pub process_wall_s_all: Vec<f64>,
+}
+
+/// scipy's side of B4.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ScipySide {
+    pub method: String,
+    pub sol_t_size: usize,
+    pub nfev: usize,
+    /// The fastest run \[s\].
+    pub wall_time_s: f64,
+    pub wall_time_s_all: Vec<f64>,
 }
 
 /// scipy's wall time over ours.
@@ -156,10 +181,7 @@ pub enum BenchError {
 /// Runs the benchmarks of `b`, each part announced to `progress`; writes
 /// `bench.json` and returns it.
 pub fn run_bench(b: &BenchSettings, progress: &mut dyn FnMut(&str)) -> Result<BenchFile, BenchError> {
-    std::fs::create_dir_all(&b.out).map_err(|source| ResultFileError::Write {
-        path: b.out.clone(),
-        source,
-    })?;
+    crate::results::create_dir(&b.out)?;
     let mut f = BenchFile {
         squeal_version: VERSION.into(),
         ..BenchFile::default()

@@ -103,6 +103,14 @@ impl ResultFileError {
     }
 }
 
+/// Creates the folder `path` and its parents.
+pub fn create_dir(path: &Path) -> Result<(), ResultFileError> {
+    std::fs::create_dir_all(path).map_err(|source| ResultFileError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Reads the text of `path`.
 pub(crate) fn read_text(path: &Path) -> Result<String, ResultFileError> {
     std::fs::read_to_string(path).map_err(|source| ResultFileError::Read {

@@ -179,10 +179,7 @@ fn gather(c: &ReportInput) -> Gathered {
 pub fn write_report(c: &ReportInput) -> Result<StudyFile, ResultFileError> {
     let out = c.out;
     for d in [out.join("tables"), out.join("figures")] {
-        std::fs::create_dir_all(&d).map_err(|source| ResultFileError::Write {
-            path: d.clone(),
-            source,
-        })?;
+        crate::results::create_dir(&d)?;
     }
     let g = gather(c);
     let mut page = Page::new(format!("squeal study — {}", c.model_name));
@@ -262,6 +259,21 @@ fn paper_section(page: &mut Page, c: &ReportInput, g: &Gathered) -> Result<(), R
             None => "not on the sweep grid".into(),
         },
     ]);
+    rows.extend(cost_rows(c, g));
+    let header = vec![s("quantity"), s("paper"), s("squeal")];
+    write_text_csv(&c.out.join("tables/paper.csv"), &header, &rows)?;
+    page.table(header, rows, Some("tables/paper.csv"));
+    page.paragraph(
+        "Our built-in brake is our own FE model calibrated towards the paper's pattern (docs/fe-model.md), \
+         not the paper's mesh, so the values are to be compared as a pattern.",
+    );
+    Ok(())
+}
+
+/// The rows of the paper table that compare costs: case 1's GCHBM against
+/// its integration, its iterations, a continuation step.
+fn cost_rows(c: &ReportInput, g: &Gathered) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
     let a0 = &g.agree[0];
     rows.push(vec![
         "GCHBM vs time integration, case 1".into(),
@@ -306,14 +318,7 @@ fn paper_section(page: &mut Page, c: &ReportInput, g: &Gathered) -> Result<(), R
             )
         },
     ]);
-    let header = vec![s("quantity"), s("paper"), s("squeal")];
-    write_text_csv(&c.out.join("tables/paper.csv"), &header, &rows)?;
-    page.table(header, rows, Some("tables/paper.csv"));
-    page.paragraph(
-        "Our built-in brake is our own FE model calibrated towards the paper's pattern (docs/fe-model.md), \
-         not the paper's mesh, so the values are to be compared as a pattern.",
-    );
-    Ok(())
+    rows
 }
 
 /// The three cases against the integrations from the equilibrium.

@@ -247,10 +247,7 @@ pub fn run_study(st: &StudySettings, progress: &(dyn Fn(&str) + Sync)) -> Result
     if steps_dir.exists() && !st.resume {
         return Err(StudyError::Exists { out: st.out.clone() });
     }
-    std::fs::create_dir_all(&steps_dir).map_err(|source| ResultFileError::Write {
-        path: steps_dir.clone(),
-        source,
-    })?;
+    crate::results::create_dir(&steps_dir)?;
     let steps = Steps {
         out: st.out.clone(),
         resume: st.resume,
@@ -269,31 +266,8 @@ pub fn run_study(st: &StudySettings, progress: &(dyn Fn(&str) + Sync)) -> Result
     let name = model_path.display().to_string();
 
     say("[2/7] complex eigenvalue analysis");
-    let cea_dir = st.out.join("cea");
-    records.push(steps.run(
-        "cea",
-        StepRequest::Stability {
-            grid: st.cea_grid.clone(),
-            out: cea_dir.clone(),
-        },
-        "main",
-        &mut say,
-        |_| -> Result<Outcome, StepFault> {
-            Ok(match analyse(&model, &name, &st.cea_grid, &mut |_, _| {}) {
-                Ok(a) => {
-                    write_stability(&a.file, None, Some(&cea_dir), None)?;
-                    Ok(())
-                }
-                Err(e) => Err(e.to_string()),
-            })
-        },
-    )?);
-    let stability = StabilityFile::read(&cea_dir.join("stability.json"))?;
-    if stability.onsets().is_empty() {
-        return Err(StudyError::NoOnset {
-            grid: grid_text(&st.cea_grid),
-        });
-    }
+    let (stability, record) = cea_step(st, &steps, &model, &name, &mut say)?;
+    records.push(record);
     // From here the time integrations and the GCHBM steps share the cores:
     // every dense kernel runs sequentially (a 158-dof LU or product split
     // over two threads made one brake integration 32 % slower: 0.3 s of
@@ -312,6 +286,37 @@ pub fn run_study(st: &StudySettings, progress: &(dyn Fn(&str) + Sync)) -> Result
         },
     };
     std::thread::scope(|scope| cases_and_report(&cx, &steps, scope, records, t_start, progress))
+}
+
+/// The CEA step and what it wrote.
+fn cea_step(
+    st: &StudySettings,
+    steps: &Steps,
+    model: &Model,
+    name: &str,
+    say: &mut dyn FnMut(&str),
+) -> Result<(StabilityFile, StepRecord), StudyError> {
+    let cea_dir = st.out.join("cea");
+    let request = StepRequest::Stability {
+        grid: st.cea_grid.clone(),
+        out: cea_dir.clone(),
+    };
+    let record = steps.run("cea", request, "main", say, |_| -> Result<Outcome, StepFault> {
+        Ok(match analyse(model, name, &st.cea_grid, &mut |_, _| {}) {
+            Ok(a) => {
+                write_stability(&a.file, None, Some(&cea_dir), None)?;
+                Ok(())
+            }
+            Err(e) => Err(e.to_string()),
+        })
+    })?;
+    let stability = StabilityFile::read(&cea_dir.join("stability.json"))?;
+    if stability.onsets().is_empty() {
+        return Err(StudyError::NoOnset {
+            grid: grid_text(&st.cea_grid),
+        });
+    }
+    Ok((stability, record))
 }
 
 /// The model step: the FE brake built, the example written, or the given file.
@@ -485,6 +490,37 @@ struct TimeQueue {
 }
 
 impl TimeQueue {
+    /// The threads, spawned in `scope`, running the steps of `cx`.
+    fn spawn<'s, 'e>(
+        scope: &'s std::thread::Scope<'s, 'e>,
+        cx: &'s Context<'e>,
+        steps: &'s Steps,
+        progress: &'s (dyn Fn(&str) + Sync),
+    ) -> Self {
+        let (job_tx, job_rx) = mpsc::channel::<(String, StepRequest)>();
+        let job_rx = Arc::new(Mutex::new(job_rx));
+        let (done_tx, done_rx) = mpsc::channel();
+        for _ in 0..TIME_THREADS {
+            let (rx, tx) = (Arc::clone(&job_rx), done_tx.clone());
+            scope.spawn(move || loop {
+                let job = rx.lock().map(|r| r.recv());
+                let Ok(Ok((name, request))) = job else { break };
+                let r = steps.run(&name, request, "time", &mut |m| progress(m), |r| cx.execute(r));
+                let stop = r.is_err();
+                let _ = tx.send(r);
+                if stop {
+                    break;
+                }
+            });
+        }
+        TimeQueue {
+            jobs: job_tx,
+            done: done_rx,
+            sent: 0,
+            mus: Vec::new(),
+        }
+    }
+
     fn send(&mut self, name: String, request: StepRequest) {
         if self.jobs.send((name, request)).is_ok() {
             self.sent += 1;
@@ -517,136 +553,193 @@ impl TimeQueue {
     }
 }
 
+/// The steps on the main thread, with their records.
+struct Runner<'a> {
+    cx: &'a Context<'a>,
+    steps: &'a Steps,
+    progress: &'a (dyn Fn(&str) + Sync),
+    records: Vec<StepRecord>,
+}
+
+impl Runner<'_> {
+    fn say(&self, m: &str) {
+        (self.progress)(m)
+    }
+
+    /// Runs one step on the main thread.
+    fn run(&mut self, name: &str, request: StepRequest) -> Result<(), StudyError> {
+        let (cx, progress) = (self.cx, self.progress);
+        let r = self
+            .steps
+            .run(name, request, "main", &mut |m| progress(m), |r| cx.execute(r))?;
+        self.records.push(r);
+        Ok(())
+    }
+
+    /// The GCHBM sweep over `grid` and what it wrote.
+    fn sweep(&mut self, grid: &[f64]) -> Result<Option<SweepFile>, StudyError> {
+        self.say("[3/7] GCHBM sweep over μ");
+        let out = self.cx.settings.out.join("sweep");
+        let request = SweepRequest {
+            grid: grid.to_vec(),
+            settings: self.cx.solver.clone(),
+            out: out.clone(),
+            resume: true,
+            shard: None,
+        };
+        self.run("sweep", StepRequest::Sweep { request })?;
+        Ok(SweepFile::read(&out.join("sweep.json")).ok())
+    }
+
+    /// GCHBM at each case: case 1 from scratch (the paper's "very first
+    /// computation"), cases 2 and 3 from the sweep's point at their μ (its
+    /// §5.3 practice).
+    fn case_solves(&mut self, choice: &CaseChoice, sweep: Option<&SweepFile>) -> Result<(), StudyError> {
+        let out = &self.cx.settings.out;
+        for (k, &mu) in choice.mu.iter().enumerate() {
+            let warm = (k > 0)
+                .then(|| sweep.and_then(|s| s.solved_at(mu)))
+                .flatten()
+                .map(|pt| point_path(&out.join("sweep"), pt.index));
+            let request = StepRequest::Solve {
+                request: self.cx.solve_request(mu, self.cx.settings.nh, warm),
+                out: case_dir(out, k).join("gchbm"),
+            };
+            self.run(&format!("case{}_gchbm", k + 1), request)?;
+        }
+        Ok(())
+    }
+
+    /// Case 1 at each other Nh of the study, from the case-1 solution (its
+    /// harmonics looked up by k); returns the Nh list, sorted.
+    fn nh_solves(&mut self, choice: &CaseChoice) -> Result<Vec<usize>, StudyError> {
+        let st = self.cx.settings;
+        let mut nh_list = st.nh_study.clone();
+        nh_list.sort_unstable();
+        nh_list.dedup();
+        let case1 = case_dir(&st.out, 0).join("gchbm").join("solve.json");
+        let warm = converged(&case1).then_some(case1);
+        for &nh in nh_list.iter().filter(|&&n| n != st.nh) {
+            let request = StepRequest::Solve {
+                request: self.cx.solve_request(choice.mu[0], nh, warm.clone()),
+                out: nh_dir(&st.out, nh).join("gchbm"),
+            };
+            self.run(&format!("nh{nh}_gchbm"), request)?;
+        }
+        Ok(nh_list)
+    }
+
+    /// The comparisons: each case with the integration from its own solution
+    /// and with the one from the equilibrium, and each Nh of the study with
+    /// the case-1 integration.
+    fn comparisons(&mut self, choice: &CaseChoice, nh_list: &[usize]) -> Result<(), StudyError> {
+        let out = self.cx.settings.out.clone();
+        let gchbm_of = |k: usize| case_dir(&out, k).join("gchbm").join("solve.json");
+        let time_of = |k: usize| time_dir(&out, choice.mu[k]).join("integrate.json");
+        for k in 0..3 {
+            let from = from_solution_dir(&out, k).join("integrate.json");
+            let dir = case_dir(&out, k);
+            self.compare(
+                format!("case{}_compare_from_gchbm", k + 1),
+                gchbm_of(k),
+                from,
+                dir.join("compare_from_gchbm"),
+            )?;
+            self.compare(
+                format!("case{}_compare", k + 1),
+                gchbm_of(k),
+                time_of(k),
+                dir.join("compare"),
+            )?;
+        }
+        for &nh in nh_list.iter().filter(|&&n| n != self.cx.settings.nh) {
+            let d = nh_dir(&out, nh);
+            self.compare(
+                format!("nh{nh}_compare"),
+                d.join("gchbm/solve.json"),
+                time_of(0),
+                d.join("compare"),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// One comparison, when the solution converged and the integration exists.
+    fn compare(
+        &mut self,
+        name: String,
+        gchbm: PathBuf,
+        time: PathBuf,
+        out: PathBuf,
+    ) -> Result<(), StudyError> {
+        if converged(&gchbm) && time.exists() {
+            self.run(&name, StepRequest::Compare { gchbm, time, out })?;
+        }
+        Ok(())
+    }
+}
+
 /// From the sweep on, with the time-integration threads spawned in `scope`.
 fn cases_and_report<'s, 'e>(
     cx: &'s Context<'e>,
     steps: &'s Steps,
     scope: &'s std::thread::Scope<'s, 'e>,
-    mut records: Vec<StepRecord>,
+    records: Vec<StepRecord>,
     t_start: Instant,
     progress: &'s (dyn Fn(&str) + Sync),
 ) -> Result<StudyFile, StudyError> {
     let st = cx.settings;
-    let out = &st.out;
-    let mut say = |m: &str| progress(m);
-    let (job_tx, job_rx) = mpsc::channel::<(String, StepRequest)>();
-    let job_rx = Arc::new(Mutex::new(job_rx));
-    let (done_tx, done_rx) = mpsc::channel();
-    for _ in 0..TIME_THREADS {
-        let (rx, tx) = (Arc::clone(&job_rx), done_tx.clone());
-        scope.spawn(move || loop {
-            let job = rx.lock().map(|r| r.recv());
-            let Ok(Ok((name, request))) = job else { break };
-            let r = steps.run(&name, request, "time", &mut |m| progress(m), |r| cx.execute(r));
-            let stop = r.is_err();
-            let _ = tx.send(r);
-            if stop {
-                break;
-            }
-        });
-    }
-    drop(done_tx);
-    let mut queue = TimeQueue {
-        jobs: job_tx,
-        done: done_rx,
-        sent: 0,
-        mus: Vec::new(),
+    let mut queue = TimeQueue::spawn(scope, cx, steps, progress);
+    let mut r = Runner {
+        cx,
+        steps,
+        progress,
+        records,
     };
     // Time integrations by μ: the given cases at once, else once the sweep
     // has chosen them (case 1 needs the sweep's number of modes at each
     // point, so no integration is started on a guess).
-    let onsets = cx.stability.onsets();
+    for mu in st.cases.into_iter().flatten() {
+        queue.send_equilibrium(cx, mu);
+    }
     let grid = st
         .sweep_grid
         .clone()
-        .unwrap_or_else(|| default_sweep(onsets[0].0));
-    if let Some(cases) = st.cases {
-        for mu in cases {
-            queue.send_equilibrium(cx, mu);
-        }
-    }
-
-    say("[3/7] GCHBM sweep over μ");
-    let sweep_dir = out.join("sweep");
-    let request = StepRequest::Sweep {
-        request: SweepRequest {
-            grid: grid.clone(),
-            settings: cx.solver.clone(),
-            out: sweep_dir.clone(),
-            resume: true,
-            shard: None,
-        },
-    };
-    records.push(steps.run("sweep", request, "main", &mut say, |r| cx.execute(r))?);
-    let sweep = SweepFile::read(&sweep_dir.join("sweep.json")).ok();
-
-    say("[4/7] study cases");
+        .unwrap_or_else(|| default_sweep(cx.stability.onsets()[0].0));
+    let sweep = r.sweep(&grid)?;
+    r.say("[4/7] study cases");
     let choice = choose(cx, sweep.as_ref(), &grid)?;
-    write_json(&out.join("cases.json"), &choice)?;
+    write_json(&st.out.join("cases.json"), &choice)?;
     for (k, (mu, why)) in choice.mu.iter().zip(&choice.reasons).enumerate() {
-        say(&format!("  case {}: μ = {mu}  ({why})", k + 1));
+        r.say(&format!("  case {}: μ = {mu}  ({why})", k + 1));
     }
     for mu in choice.mu {
         queue.send_equilibrium(cx, mu);
     }
-
-    // Case 1 from scratch (the paper's "very first computation"); cases 2
-    // and 3 continue from the sweep's point at their μ (its §5.3 practice).
-    say("[5/7] GCHBM at the study cases (time integrations on their own threads)");
-    for (k, &mu) in choice.mu.iter().enumerate() {
-        let warm = (k > 0)
-            .then(|| sweep.as_ref().and_then(|s| s.solved_at(mu)))
-            .flatten()
-            .map(|pt| point_path(&sweep_dir, pt.index));
-        let request = StepRequest::Solve {
-            request: cx.solve_request(mu, st.nh, warm),
-            out: case_dir(out, k).join("gchbm"),
-        };
-        records.push(
-            steps.run(&format!("case{}_gchbm", k + 1), request, "main", &mut say, |r| {
-                cx.execute(r)
-            })?,
-        );
-    }
-    let mut nh_list = st.nh_study.clone();
-    nh_list.sort_unstable();
-    nh_list.dedup();
-    say("[6/7] harmonic-number study at case 1");
-    // Each Nh from the case-1 solution (its harmonics looked up by k).
-    let case1 = case_dir(out, 0).join("gchbm").join("solve.json");
-    let case1_ok = converged(&case1);
-    for &nh in nh_list.iter().filter(|&&n| n != st.nh) {
-        let request = StepRequest::Solve {
-            request: cx.solve_request(choice.mu[0], nh, case1_ok.then(|| case1.clone())),
-            out: nh_dir(out, nh).join("gchbm"),
-        };
-        records.push(
-            steps.run(&format!("nh{nh}_gchbm"), request, "main", &mut say, |r| {
-                cx.execute(r)
-            })?,
-        );
-    }
+    r.say("[5/7] GCHBM at the study cases (time integrations on their own threads)");
+    r.case_solves(&choice, sweep.as_ref())?;
+    r.say("[6/7] harmonic-number study at case 1");
+    let nh_list = r.nh_solves(&choice)?;
     // Integrations from the cases' own solutions: does the brake stay on
     // them? For a torus this is the stability check.
     for (k, &mu) in choice.mu.iter().enumerate() {
-        let sol = case_dir(out, k).join("gchbm").join("solve.json");
+        let sol = case_dir(&st.out, k).join("gchbm").join("solve.json");
         if converged(&sol) {
             let request = StepRequest::Integrate {
                 request: cx.integration(mu, Some(&sol)),
-                out: from_solution_dir(out, k),
+                out: from_solution_dir(&st.out, k),
             };
             queue.send(format!("case{}_time_from_gchbm", k + 1), request);
         }
     }
     if queue.sent > 0 {
-        say("  waiting for the time integrations …");
+        r.say("  waiting for the time integrations …");
     }
-    queue.finish(&mut records)?;
-    comparisons(cx, steps, &choice, &nh_list, &mut records, &mut say)?;
-
-    say("[7/7] report");
+    queue.finish(&mut r.records)?;
+    r.comparisons(&choice, &nh_list)?;
+    r.say("[7/7] report");
     let input = ReportInput {
-        out,
+        out: &st.out,
         model_name: &cx.model.name,
         dofs: cx.model.dofs(),
         contacts: cx.model.contacts.len(),
@@ -656,7 +749,7 @@ fn cases_and_report<'s, 'e>(
         sweep: sweep.as_ref(),
         nh: st.nh,
         nh_list: &nh_list,
-        records: &records,
+        records: &r.records,
         wall_s: t_start.elapsed().as_secs_f64(),
     };
     Ok(write_report(&input)?)
@@ -689,58 +782,6 @@ fn choose(cx: &Context, sweep: Option<&SweepFile>, grid: &[f64]) -> Result<CaseC
             hopf: onsets.last().map_or(f64::NAN, |o| o.0),
         }),
     }
-}
-
-/// The comparisons: each case with the integration from its own solution
-/// and with the one from the equilibrium, and each Nh of the study with the
-/// case-1 integration.
-fn comparisons(
-    cx: &Context,
-    steps: &Steps,
-    choice: &CaseChoice,
-    nh_list: &[usize],
-    records: &mut Vec<StepRecord>,
-    say: &mut dyn FnMut(&str),
-) -> Result<(), StudyError> {
-    let out = &cx.settings.out;
-    let gchbm_of = |k: usize| case_dir(out, k).join("gchbm").join("solve.json");
-    let time_of = |k: usize| time_dir(out, choice.mu[k]).join("integrate.json");
-    let mut run = |name: String, gchbm: PathBuf, time: PathBuf, dir: PathBuf| -> Result<(), StudyError> {
-        if converged(&gchbm) && time.exists() {
-            let request = StepRequest::Compare {
-                gchbm,
-                time,
-                out: dir,
-            };
-            records.push(steps.run(&name, request, "main", say, |r| cx.execute(r))?);
-        }
-        Ok(())
-    };
-    for k in 0..3 {
-        let from = from_solution_dir(out, k).join("integrate.json");
-        run(
-            format!("case{}_compare_from_gchbm", k + 1),
-            gchbm_of(k),
-            from,
-            case_dir(out, k).join("compare_from_gchbm"),
-        )?;
-        run(
-            format!("case{}_compare", k + 1),
-            gchbm_of(k),
-            time_of(k),
-            case_dir(out, k).join("compare"),
-        )?;
-    }
-    for &nh in nh_list.iter().filter(|&&n| n != cx.settings.nh) {
-        let g = nh_dir(out, nh).join("gchbm").join("solve.json");
-        run(
-            format!("nh{nh}_compare"),
-            g,
-            time_of(0),
-            nh_dir(out, nh).join("compare"),
-        )?;
-    }
-    Ok(())
 }
 
 /// Whether `path` holds a converged solution.
