@@ -2,11 +2,12 @@
 //! the form the integrators need: accelerations (explicit schemes) and the
 //! effective tangent (implicit schemes).
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{DenseSolveCore, Solve};
-use faer::Mat;
+use faer::{Accum, Col, ColMut, ColRef, Mat, Par};
 
 use crate::model::Model;
-use crate::nonlinear::{NonlinearForces, Workspace};
+use crate::nonlinear::{DofSubset, NonlinearForces, Workspace};
 
 /// M ü + D u̇ + K u + F_nl(u, u̇) = F_out with precomputed M⁻¹ products.
 #[derive(Debug)]
@@ -16,13 +17,14 @@ pub struct SecondOrderSystem {
     pub k: Mat<f64>,
     pub f_out: Vec<f64>,
     pub fnl: NonlinearForces,
-    /// Row-major n × 2n matrix [M⁻¹K | M⁻¹D].
-    minv_kd: Vec<f64>,
+    /// [M⁻¹K | M⁻¹D]ᵀ, 2n × n: the product with [u; v] runs over its columns
+    /// as dot products.
+    minv_kd_t: Mat<f64>,
     /// M⁻¹ F_out.
-    minv_f: Vec<f64>,
-    /// Dofs touched by a nonlinear element, and row-major n × n_nl columns of M⁻¹.
-    nl_dofs: Vec<usize>,
-    minv_nl: Vec<f64>,
+    minv_f: Col<f64>,
+    /// The dofs touched by a nonlinear element, and the columns of M⁻¹ at them.
+    nl: DofSubset,
+    minv_nl: Mat<f64>,
 }
 
 impl SecondOrderSystem {
@@ -34,37 +36,20 @@ impl SecondOrderSystem {
         if !minv.col_iter().all(|c| c.iter().all(|x| x.is_finite())) {
             return None;
         }
-        let mk = lu.solve(&k);
-        let md = lu.solve(&d);
-        let mut minv_kd = vec![0.0; n * 2 * n];
-        for i in 0..n {
-            for j in 0..n {
-                minv_kd[i * 2 * n + j] = mk[(i, j)];
-                minv_kd[i * 2 * n + n + j] = md[(i, j)];
-            }
-        }
-        let minv_f: Vec<f64> = (0..n)
-            .map(|i| (0..n).map(|j| minv[(i, j)] * f_out[j]).sum())
-            .collect();
-        let mut nl_dofs: Vec<usize> = fnl.elements().iter().flat_map(|e| e.dofs().to_vec()).collect();
-        nl_dofs.sort_unstable();
-        nl_dofs.dedup();
-        let q = nl_dofs.len();
-        let mut minv_nl = vec![0.0; n * q];
-        for i in 0..n {
-            for (c, &j) in nl_dofs.iter().enumerate() {
-                minv_nl[i * q + c] = minv[(i, j)];
-            }
-        }
+        let (mk, md) = (lu.solve(&k), lu.solve(&d));
+        let minv_kd_t = Mat::from_fn(2 * n, n, |j, i| if j < n { mk[(i, j)] } else { md[(i, j - n)] });
+        let minv_f = lu.solve(Col::<f64>::from_fn(n, |i| f_out[i]));
+        let nl = fnl.subset();
+        let minv_nl = Mat::from_fn(n, nl.len(), |i, c| minv[(i, nl.dofs()[c])]);
         Some(SecondOrderSystem {
             m,
             d,
             k,
             f_out,
             fnl,
-            minv_kd,
+            minv_kd_t,
             minv_f,
-            nl_dofs,
+            nl,
             minv_nl,
         })
     }
@@ -82,7 +67,7 @@ impl SecondOrderSystem {
 
     /// The dofs a nonlinear element touches (sorted).
     pub fn nonlinear_dofs(&self) -> &[usize] {
-        &self.nl_dofs
+        self.nl.dofs()
     }
 
     /// Number of dofs.
@@ -92,32 +77,49 @@ impl SecondOrderSystem {
 
     /// Scratch for [`Self::acceleration`].
     pub fn scratch(&self) -> Scratch {
+        let q = self.nl.len();
         Scratch {
             ws: self.fnl.workspace(),
-            f: vec![0.0; self.dofs()],
-            y: vec![0.0; 2 * self.dofs()],
+            y: Col::zeros(2 * self.dofs()),
+            u: vec![0.0; q],
+            v: vec![0.0; q],
+            f: vec![0.0; q],
         }
     }
 
-    /// ü = M⁻¹(F_out − K u − D v − F_nl(u, v)), written into `a`. Allocation free.
+    /// ü = M⁻¹(F_out − K u − D v − F_nl(u, v)), written into `a`. Allocation
+    /// free; the products are sequential (a parallel product of this size
+    /// costs more in synchronization than it saves).
     pub fn acceleration(&self, u: &[f64], v: &[f64], a: &mut [f64], s: &mut Scratch) {
         let n = self.dofs();
-        s.y[..n].copy_from_slice(u);
-        s.y[n..].copy_from_slice(v);
-        self.fnl.eval(u, v, &mut s.f, &mut s.ws);
-        let q = self.nl_dofs.len();
         for i in 0..n {
-            let row = &self.minv_kd[i * 2 * n..(i + 1) * 2 * n];
-            let mut acc = self.minv_f[i];
-            for (r, y) in row.iter().zip(&s.y) {
-                acc -= r * y;
-            }
-            let nl = &self.minv_nl[i * q..(i + 1) * q];
-            for (c, &j) in self.nl_dofs.iter().enumerate() {
-                acc -= nl[c] * s.f[j];
-            }
-            a[i] = acc;
+            s.y[i] = u[i];
+            s.y[n + i] = v[i];
         }
+        for (c, &g) in self.nl.dofs().iter().enumerate() {
+            s.u[c] = u[g];
+            s.v[c] = v[g];
+        }
+        self.fnl.eval_subset(&self.nl, &s.u, &s.v, &mut s.f, &mut s.ws);
+        let mut acc = ColMut::from_slice_mut(a);
+        acc.copy_from(&self.minv_f);
+        matmul(
+            acc.as_mut().as_mat_mut(),
+            Accum::Add,
+            self.minv_kd_t.transpose(),
+            s.y.as_mat(),
+            -1.0,
+            Par::Seq,
+        );
+        let f = ColRef::from_slice(&s.f);
+        matmul(
+            acc.as_mat_mut(),
+            Accum::Add,
+            self.minv_nl.as_ref(),
+            f.as_mat(),
+            -1.0,
+            Par::Seq,
+        );
     }
 }
 
@@ -125,6 +127,8 @@ impl SecondOrderSystem {
 #[derive(Clone, Debug)]
 pub struct Scratch {
     ws: Workspace,
+    y: Col<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
     f: Vec<f64>,
-    y: Vec<f64>,
 }

@@ -44,7 +44,7 @@ use super::aft::Aft;
 use super::modal_receptance::ModalReceptance;
 use super::problem::{row_frequencies, row_growth, Evaluation, HarmonicBalance, ScalarIo};
 use squeal_core::harmonics::harmonic_set;
-use squeal_core::nonlinear::ForceElement;
+use squeal_core::nonlinear::GapLaw;
 use squeal_core::SecondOrderSystem;
 
 /// Why the gap condensation does not apply.
@@ -68,17 +68,16 @@ pub enum GapError {
 
 /// One contact element in gap form.
 struct GapElement {
-    dofs: Vec<usize>,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    gap: f64,
+    law: GapLaw,
     /// Reference stiffness kᵢ of the split fᵢ = kᵢδ + rᵢ.
     k_ref: f64,
-    /// u_local = (δ + gap)·dir gives the gap δ: dir = a/|a|².
-    dir: Vec<f64>,
-    /// Local index with b ≠ 0 (f = F_local[lstar]/b[lstar]) and with a ≠ 0.
-    lstar: usize,
-    lin: usize,
+}
+
+impl std::ops::Deref for GapElement {
+    type Target = GapLaw;
+    fn deref(&self) -> &GapLaw {
+        &self.law
+    }
 }
 
 /// The static (w = 0) receptance and its recovery data, which do not depend on ω.
@@ -137,34 +136,12 @@ impl<'a> GapProblem<'a> {
         }
         let mut elements = Vec::with_capacity(list.len());
         for (i, e) in list.iter().enumerate() {
-            let g = e
-                .scalar_gap()
-                .ok_or_else(|| GapError::NotScalar(i, e.dofs().to_vec()))?;
+            let law = GapLaw::of(e.as_ref()).ok_or_else(|| GapError::NotScalar(i, e.dofs().to_vec()))?;
             if e.uses_velocity() {
                 return Err(GapError::Velocity(i, e.dofs().to_vec()));
             }
-            let a2: f64 = g.a.iter().map(|x| x * x).sum();
-            let lstar = (0..g.b.len()).find(|&l| g.b[l] != 0.0).unwrap_or(0);
-            let lin = (0..g.a.len()).find(|&l| g.a[l] != 0.0).unwrap_or(0);
-            let mut el = GapElement {
-                dofs: e.dofs().to_vec(),
-                dir: g.a.iter().map(|x| x / a2).collect(),
-                a: g.a,
-                b: g.b,
-                gap: g.gap,
-                k_ref: 0.0,
-                lstar,
-                lin,
-            };
-            let delta0: f64 = el
-                .dofs
-                .iter()
-                .zip(&el.a)
-                .map(|(&d, a)| a * u_static[d])
-                .sum::<f64>()
-                - el.gap;
-            el.k_ref = law(e.as_ref(), &el, delta0).1;
-            elements.push(el);
+            let k_ref = law.eval(e.as_ref(), law.delta(u_static)).1;
+            elements.push(GapElement { law, k_ref });
         }
         let nc_el = elements.len();
         let mut ks = sys.k.clone();
@@ -331,7 +308,7 @@ impl<'a> GapProblem<'a> {
         self.aft.to_samples(&delta, &mut delta_s);
         let e = self.sys.fnl.elements()[i].as_ref();
         let el = &self.elements[i];
-        let (f_s, slope_s): (Vec<f64>, Vec<f64>) = delta_s.iter().map(|&d| law(e, el, d)).unzip();
+        let (f_s, slope_s): (Vec<f64>, Vec<f64>) = delta_s.iter().map(|&d| el.eval(e, d)).unzip();
         let mut fhat = vec![0.0; nc];
         self.aft.to_coefficients(&f_s, &mut fhat);
         let rhat = fhat.iter().zip(&delta).map(|(f, d)| f - el.k_ref * d).collect();
@@ -352,40 +329,6 @@ struct ElementAft {
     slope_s: Vec<f64>,
     fhat: Vec<f64>,
     rhat: Vec<f64>,
-}
-
-/// Elements with at most this many dofs evaluate their law on the stack
-/// (it runs once per sample, element and evaluation: the AFT's inner loop).
-const STACK_DOFS: usize = 6;
-
-/// The scalar law f(δ) and df/dδ of an element through its local interface.
-fn law(e: &dyn ForceElement, el: &GapElement, delta: f64) -> (f64, f64) {
-    let m = el.dofs.len();
-    let eval = |u: &mut [f64], v: &[f64], f: &mut [f64], dfdu: &mut [f64], dfdv: &mut [f64]| {
-        for (ui, d) in u.iter_mut().zip(&el.dir) {
-            *ui = (delta + el.gap) * d;
-        }
-        e.tangent(u, v, f, dfdu, dfdv);
-        (
-            f[el.lstar] / el.b[el.lstar],
-            dfdu[el.lstar * m + el.lin] / (el.b[el.lstar] * el.a[el.lin]),
-        )
-    };
-    if m <= STACK_DOFS {
-        let (mut u, v, mut f) = ([0.0; STACK_DOFS], [0.0; STACK_DOFS], [0.0; STACK_DOFS]);
-        let (mut du, mut dv) = ([0.0; STACK_DOFS * STACK_DOFS], [0.0; STACK_DOFS * STACK_DOFS]);
-        eval(
-            &mut u[..m],
-            &v[..m],
-            &mut f[..m],
-            &mut du[..m * m],
-            &mut dv[..m * m],
-        )
-    } else {
-        let (mut u, v, mut f) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        let (mut du, mut dv) = (vec![0.0; m * m], vec![0.0; m * m]);
-        eval(&mut u, &v, &mut f, &mut du, &mut dv)
-    }
 }
 
 /// Complex amplitude c = a − i·b of row h ≥ 1 of a scalar's coefficients.
@@ -439,7 +382,7 @@ impl HarmonicBalance for GapProblem<'_> {
                 let el = &self.elements[i];
                 curvature = ds
                     .iter()
-                    .map(|&d| (law(e, el, d + hstep).1 - law(e, el, d - hstep).1) / (2.0 * hstep))
+                    .map(|&d| (el.eval(e, d + hstep).1 - el.eval(e, d - hstep).1) / (2.0 * hstep))
                     .collect();
             }
             let el = &self.elements[i];

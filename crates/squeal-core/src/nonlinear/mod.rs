@@ -10,7 +10,10 @@
 //! oscillators ([`van_der_pol::VanDerPolDamping`]) are two such laws.
 
 pub mod contact;
+pub mod gap_law;
 pub mod van_der_pol;
+
+pub use gap_law::GapLaw;
 
 use faer::Mat;
 
@@ -131,24 +134,62 @@ impl NonlinearForces {
         }
     }
 
-    fn gather(e: &dyn ForceElement, u: &[f64], v: &[f64], ws: &mut Workspace) -> usize {
-        let d = e.dofs();
-        for (k, &g) in d.iter().enumerate() {
+    /// The dofs the elements touch, with each element's dofs as positions in
+    /// that list: the frame of [`Self::eval_subset`] and [`Self::tangent_subset`].
+    pub fn subset(&self) -> DofSubset {
+        let mut dofs: Vec<usize> = self.elements.iter().flat_map(|e| e.dofs().to_vec()).collect();
+        dofs.sort_unstable();
+        dofs.dedup();
+        let local = self
+            .elements
+            .iter()
+            .map(|e| {
+                e.dofs()
+                    .iter()
+                    .map(|g| dofs.binary_search(g).expect("an element dof is in the subset"))
+                    .collect()
+            })
+            .collect();
+        DofSubset { dofs, local }
+    }
+
+    /// The positions of element `k`'s dofs in the vectors passed: global dofs,
+    /// or positions in `sub`.
+    fn positions<'a>(&'a self, sub: Option<&'a DofSubset>, k: usize) -> &'a [usize] {
+        match sub {
+            Some(s) => &s.local[k],
+            None => self.elements[k].dofs(),
+        }
+    }
+
+    fn gather(at: &[usize], u: &[f64], v: &[f64], ws: &mut Workspace) -> usize {
+        for (k, &g) in at.iter().enumerate() {
             ws.u[k] = u[g];
             ws.v[k] = if v.is_empty() { 0.0 } else { v[g] };
         }
-        d.len()
+        at.len()
     }
 
     /// F_nl(u, v), overwriting `out` (length n). `v` may be empty when no element
     /// uses velocity (it is then taken as zero).
     pub fn eval(&self, u: &[f64], v: &[f64], out: &mut [f64], ws: &mut Workspace) {
+        self.eval_at(None, u, v, out, ws);
+    }
+
+    /// F_nl restricted to the dofs of `sub` (from [`Self::subset`]): `u`, `v`
+    /// and `out` hold one entry per dof of the subset, in its order.
+    pub fn eval_subset(&self, sub: &DofSubset, u: &[f64], v: &[f64], out: &mut [f64], ws: &mut Workspace) {
+        self.eval_at(Some(sub), u, v, out, ws);
+    }
+
+    fn eval_at(&self, sub: Option<&DofSubset>, u: &[f64], v: &[f64], out: &mut [f64], ws: &mut Workspace) {
         out.fill(0.0);
-        for e in &self.elements {
-            let m = Self::gather(e.as_ref(), u, v, ws);
+        for (k, e) in self.elements.iter().enumerate() {
+            let at = self.positions(sub, k);
+            let m = Self::gather(at, u, v, ws);
             e.force(&ws.u[..m], &ws.v[..m], &mut ws.f[..m]);
-            for (k, &g) in e.dofs().iter().enumerate() {
-                out[g] += ws.f[k];
+            for (r, &g) in at.iter().enumerate() {
+                out[g] += ws.f[r];
             }
         }
     }
@@ -161,6 +202,36 @@ impl NonlinearForces {
         v: &[f64],
         out: &mut [f64],
         dfdu: &mut Mat<f64>,
+        dfdv: Option<&mut Mat<f64>>,
+        ws: &mut Workspace,
+    ) {
+        self.tangent_at(None, u, v, out, dfdu, dfdv, ws);
+    }
+
+    /// [`Self::tangent`] restricted to the dofs of `sub`: vectors of the
+    /// subset's length, tangents of its size squared.
+    #[allow(clippy::too_many_arguments)]
+    pub fn tangent_subset(
+        &self,
+        sub: &DofSubset,
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+        dfdu: &mut Mat<f64>,
+        dfdv: Option<&mut Mat<f64>>,
+        ws: &mut Workspace,
+    ) {
+        self.tangent_at(Some(sub), u, v, out, dfdu, dfdv, ws);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn tangent_at(
+        &self,
+        sub: Option<&DofSubset>,
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+        dfdu: &mut Mat<f64>,
         mut dfdv: Option<&mut Mat<f64>>,
         ws: &mut Workspace,
     ) {
@@ -169,8 +240,9 @@ impl NonlinearForces {
         if let Some(c) = dfdv.as_deref_mut() {
             c.fill(0.0);
         }
-        for e in &self.elements {
-            let m = Self::gather(e.as_ref(), u, v, ws);
+        for (k, e) in self.elements.iter().enumerate() {
+            let at = self.positions(sub, k);
+            let m = Self::gather(at, u, v, ws);
             e.tangent(
                 &ws.u[..m],
                 &ws.v[..m],
@@ -178,21 +250,45 @@ impl NonlinearForces {
                 &mut ws.dfdu[..m * m],
                 &mut ws.dfdv[..m * m],
             );
-            let d = e.dofs();
-            for (r, &gr) in d.iter().enumerate() {
+            for (r, &gr) in at.iter().enumerate() {
                 out[gr] += ws.f[r];
-                for (c, &gc) in d.iter().enumerate() {
+                for (c, &gc) in at.iter().enumerate() {
                     dfdu[(gr, gc)] += ws.dfdu[r * m + c];
                 }
             }
             if let Some(cm) = dfdv.as_deref_mut() {
-                for (r, &gr) in d.iter().enumerate() {
-                    for (c, &gc) in d.iter().enumerate() {
+                for (r, &gr) in at.iter().enumerate() {
+                    for (c, &gc) in at.iter().enumerate() {
                         cm[(gr, gc)] += ws.dfdv[r * m + c];
                     }
                 }
             }
         }
+    }
+}
+
+/// The dofs of a [`NonlinearForces`] that its elements touch (sorted), and
+/// each element's dofs as positions in that list.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DofSubset {
+    dofs: Vec<usize>,
+    local: Vec<Vec<usize>>,
+}
+
+impl DofSubset {
+    /// The global dofs, sorted.
+    pub fn dofs(&self) -> &[usize] {
+        &self.dofs
+    }
+
+    /// Number of dofs in the subset.
+    pub fn len(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// Whether no element touches any dof.
+    pub fn is_empty(&self) -> bool {
+        self.dofs.is_empty()
     }
 }
 
@@ -231,5 +327,50 @@ pub(crate) mod fd {
             }
         }
         err
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::examples::two_mode;
+    use crate::nonlinear::van_der_pol::VanDerPolDamping;
+    use faer::Mat;
+
+    /// The subset evaluation equals the full one on the subset's dofs, for
+    /// contacts (displacement only) and a velocity-dependent element.
+    #[test]
+    fn subset_evaluation_matches_the_full_one() {
+        let model = two_mode();
+        let mut fnl = model.nonlinear_forces(0.3);
+        let n = fnl.dofs();
+        fnl.push(Box::new(VanDerPolDamping::new(5, 0.7)));
+        let sub = fnl.subset();
+        assert!(sub.len() < n, "the hub dof is linear");
+        let u: Vec<f64> = (0..n).map(|i| 1e-4 * (0.3 + i as f64).sin()).collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.05 * (1.1 * i as f64).cos()).collect();
+        let mut ws = fnl.workspace();
+        let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::zeros(n, n), Mat::zeros(n, n));
+        fnl.tangent(&u, &v, &mut f, &mut kt, Some(&mut ct), &mut ws);
+        let q = sub.len();
+        let pick = |x: &[f64]| sub.dofs().iter().map(|&g| x[g]).collect::<Vec<_>>();
+        let (uc, vc) = (pick(&u), pick(&v));
+        let (mut fc, mut ktc, mut ctc) = (vec![0.0; q], Mat::zeros(q, q), Mat::zeros(q, q));
+        fnl.tangent_subset(&sub, &uc, &vc, &mut fc, &mut ktc, Some(&mut ctc), &mut ws);
+        let mut fe = vec![0.0; q];
+        fnl.eval_subset(&sub, &uc, &vc, &mut fe, &mut ws);
+        assert!(f.iter().any(|x| *x != 0.0), "the state must load an element");
+        for (r, &gr) in sub.dofs().iter().enumerate() {
+            assert_eq!(fc[r], f[gr]);
+            assert_eq!(fe[r], f[gr]);
+            for (c, &gc) in sub.dofs().iter().enumerate() {
+                assert_eq!(ktc[(r, c)], kt[(gr, gc)]);
+                assert_eq!(ctc[(r, c)], ct[(gr, gc)]);
+            }
+        }
+        let outside: f64 = (0..n)
+            .filter(|i| !sub.dofs().contains(i))
+            .map(|i| f[i].abs())
+            .sum();
+        assert_eq!(outside, 0.0);
     }
 }
