@@ -127,3 +127,63 @@ fn one_and_two_threads_give_the_same_solution() {
         worst / scale
     );
 }
+
+/// The implicit integration (condensed Newton) of the built-in brake ends in
+/// the same state whether its one factorization runs on one thread or on
+/// two: the step's products are sequential. Both runs start from one state
+/// (the perturbed equilibrium computed once: the dense eigenvectors that
+/// set the perturbation may themselves differ in the last bits between
+/// thread counts, which says nothing about the integrator).
+#[test]
+fn one_and_two_threads_give_the_same_integration() {
+    let model = squeal::source::example("brake", &[], &mut |_| {}).unwrap();
+    let req = squeal::integrate::IntegrateRequest {
+        mu: Some(0.28),
+        method: squeal::time_integration::Method::Implicit,
+        dt: Some(8.07e-6),
+        t_end: Some(1e-4),
+        fixed_end: true,
+        ..Default::default()
+    };
+    let it = squeal::integrate::integrate(&model, "brake", &req, &mut |_, _| {}, &mut |_| {}).unwrap();
+    let sys = squeal::SecondOrderSystem::from_model(&model, 0.28).unwrap();
+    let u_static = squeal::statics::solve_static(&model, 0.28, &Default::default())
+        .unwrap()
+        .u;
+    let opt = squeal::time_integration::RunOptions {
+        method: squeal::time_integration::Method::Implicit,
+        t_end: 0.01,
+        fixed_end: true,
+        rtol: 1e-7,
+        atol: 1e-12,
+        omega_ref: 1.0,
+        dt: 8.07e-6,
+        rho_inf: 1.0,
+        newton: squeal::time_integration::generalized_alpha::NewtonSystem::Condensed,
+        fs: 1.0 / 8.07e-6,
+        window: 0.0025,
+        stationary_windows: 4,
+        stationary_tol: 0.005,
+        monitor: model.nonlinear_dof_list(),
+    };
+    let start = &it.run.last;
+    let mut ends = Vec::new();
+    for par in [faer::Par::Seq, faer::Par::rayon(2)] {
+        faer::set_global_parallelism(par);
+        let run = squeal::time_integration::integrate(&sys, &u_static, &start.u, &start.v, &opt, &mut |_| {})
+            .unwrap();
+        ends.push(run.last);
+    }
+    faer::set_global_parallelism(faer::Par::Seq);
+    assert!(ends[0].t > 0.0099, "ended at t = {}", ends[0].t);
+    for (key, a, b) in [("u", &ends[0].u, &ends[1].u), ("v", &ends[0].v, &ends[1].v)] {
+        assert_eq!(a.len(), 158);
+        let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(
+            worst <= 1e-12 * scale,
+            "{key}: {:e} of the largest",
+            worst / scale
+        );
+    }
+}

@@ -7,7 +7,7 @@ use squeal::statics::{solve_static, StaticOptions};
 use squeal::system::SecondOrderSystem;
 use squeal::test_problems::{van_der_pol, LinearOscillator, VAN_DER_POL_EPS1_MAX_X, VAN_DER_POL_EPS1_PERIOD};
 use squeal::time_integration::dopri5::{Dopri5, Dopri5Options, Rhs};
-use squeal::time_integration::generalized_alpha::{GeneralizedAlpha, GeneralizedAlphaOptions};
+use squeal::time_integration::generalized_alpha::{GeneralizedAlpha, GeneralizedAlphaOptions, NewtonSystem};
 use squeal::time_integration::{integrate, Method, RunOptions};
 
 /// First-order form of a SecondOrderSystem for direct Dopri5 use.
@@ -123,6 +123,7 @@ fn vdp_opts(method: Method) -> RunOptions {
         omega_ref: 1.0,
         dt: 2e-4,
         rho_inf: 1.0,
+        newton: NewtonSystem::Condensed,
         fs: 2000.0,
         window: 40.0,
         stationary_windows: 2,
@@ -185,6 +186,7 @@ fn integrators_agree_on_the_contact_model() {
         omega_ref: 600.0,
         dt: 2e-6,
         rho_inf: 1.0,
+        newton: NewtonSystem::Condensed,
         fs: 5000.0,
         window: 0.05,
         stationary_windows: 2,
@@ -213,4 +215,67 @@ fn integrators_agree_on_the_contact_model() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(diff < 1e-3 * scale, "RK vs implicit: {diff:e} of {scale:e}");
+}
+
+/// The largest difference between two states relative to the largest entry.
+fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+}
+
+/// The condensed Newton (the linear part factorized once, Newton on the
+/// contact dofs) ends where the full Newton ends: on the two-mode contact
+/// model through its growth into contact loss, and on van der Pol (a
+/// velocity-dependent force). Both paths round the end displacement at
+/// ε|x|, and the scheme turns that into an acceleration error ε|x|/(βh²):
+/// van der Pol runs at h = 1e-2, where this stays far below the bound (at
+/// h = 1e-3 it alone reaches 4e-10 in 1000 steps on either path).
+#[test]
+fn condensed_newton_ends_where_the_full_newton_ends() {
+    let model = examples::two_mode();
+    let mu = 0.6;
+    let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
+    let sys = SecondOrderSystem::from_model(&model, mu).unwrap();
+    let n = model.dofs();
+    let u0: Vec<f64> = (0..n).map(|i| st.u[i] + 2e-4 * (1.0 + i as f64).sin()).collect();
+    let gap = model.contacts[0].gap;
+    let first_open = |u: &[f64]| u.len() == n && u[0] - u[4] < gap;
+    let run = |sys: &SecondOrderSystem, u0: &[f64], v0: &[f64], h: f64, steps: usize, system| {
+        let opt = GeneralizedAlphaOptions {
+            tol: 1e-13,
+            system,
+            ..GeneralizedAlphaOptions::new(h)
+        };
+        let mut ga = GeneralizedAlpha::new(sys, 0.0, u0, v0, opt);
+        let mut open_steps = 0;
+        for _ in 0..steps {
+            ga.step(sys).unwrap();
+            open_steps += usize::from(first_open(&ga.u));
+        }
+        (ga, open_steps)
+    };
+    let (full, open) = run(&sys, &u0, &vec![0.0; n], 2e-5, 5000, NewtonSystem::Full);
+    let (cond, _) = run(&sys, &u0, &vec![0.0; n], 2e-5, 5000, NewtonSystem::Condensed);
+    assert!(open > 0, "the run must open the first contact");
+    assert_eq!(cond.steps, full.steps);
+    let (du, dv) = (
+        relative_difference(&full.u, &cond.u),
+        relative_difference(&full.v, &cond.v),
+    );
+    assert!(du < 1e-9 && dv < 1e-9, "displacement {du:e}, velocity {dv:e}");
+    assert_eq!(cond.factorizations, 1, "the condensed path factorizes once");
+    eprintln!("two-mode: displacement {du:e}, velocity {dv:e}");
+
+    let vdp = van_der_pol(1.0, &[1.0]);
+    let (full, _) = run(&vdp, &[0.5], &[0.0], 1e-2, 2_000, NewtonSystem::Full);
+    let (cond, _) = run(&vdp, &[0.5], &[0.0], 1e-2, 2_000, NewtonSystem::Condensed);
+    let (du, dv) = (
+        relative_difference(&full.u, &cond.u),
+        relative_difference(&full.v, &cond.v),
+    );
+    eprintln!("van der Pol: displacement {du:e}, velocity {dv:e}");
+    assert!(
+        du < 1e-9 && dv < 1e-9,
+        "van der Pol: displacement {du:e}, velocity {dv:e}"
+    );
 }

@@ -48,8 +48,8 @@ pub enum IntegrationError {
     StepUnderflow { t: f64, h: f64 },
     #[error("non-finite state at t = {t:e}: the solution diverged")]
     NonFinite { t: f64 },
-    #[error("Newton did not converge at t = {t:e}: {why}")]
-    Newton { t: f64, why: String },
+    #[error("Newton did not converge at t = {t:e} in {iterations} iterations; reduce the time step")]
+    Newton { t: f64, iterations: usize },
 }
 
 const C2: f64 = 1.0 / 5.0;

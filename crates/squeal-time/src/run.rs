@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::dopri5::{Dopri5, Dopri5Options, IntegrationError, Rhs};
-use super::generalized_alpha::{GeneralizedAlpha, GeneralizedAlphaOptions};
+use super::generalized_alpha::{GeneralizedAlpha, GeneralizedAlphaOptions, NewtonSystem};
 use squeal_core::system::{Scratch, SecondOrderSystem};
 
 /// Which scheme.
@@ -36,6 +36,8 @@ pub struct RunOptions {
     pub dt: f64,
     /// ρ∞ of the implicit scheme.
     pub rho_inf: f64,
+    /// How the implicit scheme solves its Newton equations.
+    pub newton: NewtonSystem,
     /// Sampling rate of the recorded signals \[Hz\] (RK; the implicit scheme
     /// records every step).
     pub fs: f64,
@@ -292,13 +294,15 @@ pub fn integrate(
             t_last = t_stop;
         }
         Method::Implicit => {
-            let mut ga = GeneralizedAlpha::new(
+            let mut ga = GeneralizedAlpha::about(
                 sys,
+                u_ref,
                 0.0,
                 u0,
                 v0,
                 GeneralizedAlphaOptions {
                     rho_inf: opt.rho_inf,
+                    system: opt.newton,
                     ..GeneralizedAlphaOptions::new(opt.dt)
                 },
             );

@@ -3,13 +3,33 @@
 //! the end-of-step displacement and the exact tangent of the nonlinear forces.
 //! Second-order accurate; ρ∞ = 1 is the trapezoidal rule (no numerical
 //! damping), smaller ρ∞ damps the highest (unresolved) modes.
+//!
+//! Two ways to solve the step's nonlinear equations give the same end state
+//! to the Newton tolerance:
+//! - [`NewtonSystem::Condensed`] (the default): the linear part of the Newton
+//!   matrix is factorized once per run; each step is one product with its
+//!   inverse times [M D K], and Newton iterates on the dofs of the nonlinear
+//!   elements only ([`condensed`]).
+//! - [`NewtonSystem::Full`]: Newton on all dofs, with the whole Newton matrix
+//!   factorized whenever the tangent is refreshed ([`full`]); the reference the
+//!   condensed path is checked against.
 
-use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::Solve;
-use faer::{Accum, Col, Mat, Par};
+pub mod condensed;
+pub mod full;
 
 use super::dopri5::IntegrationError;
 use squeal_core::SecondOrderSystem;
+
+/// How the step's Newton equations are solved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NewtonSystem {
+    /// Newton on the nonlinear elements' dofs, the linear part condensed.
+    #[default]
+    Condensed,
+    /// Newton on every dof with the full Newton matrix.
+    Full,
+}
 
 /// Settings.
 #[derive(Clone, Debug)]
@@ -21,6 +41,8 @@ pub struct GeneralizedAlphaOptions {
     /// Newton stops when the update is below `tol` times the step's displacement.
     pub tol: f64,
     pub max_newton: usize,
+    /// How the Newton equations are solved.
+    pub system: NewtonSystem,
 }
 
 impl GeneralizedAlphaOptions {
@@ -30,36 +52,109 @@ impl GeneralizedAlphaOptions {
             rho_inf: 1.0,
             tol: 1e-10,
             max_newton: 25,
+            system: NewtonSystem::default(),
         }
     }
 }
 
+/// The method's constants for one step size: α_m, α_f, β, γ and the Newton
+/// matrix coefficients c_m M + c_d D + c_k K.
+#[derive(Clone, Copy, Debug)]
+pub struct Coefficients {
+    pub h: f64,
+    pub am: f64,
+    pub af: f64,
+    pub beta: f64,
+    pub gamma: f64,
+    /// (1 − α_m) / (β h²).
+    pub c_m: f64,
+    /// (1 − α_f) γ / (β h).
+    pub c_d: f64,
+    /// 1 − α_f.
+    pub c_k: f64,
+    /// κ = β h² α_m / (1 − α_m) − (½ − β) h², and
+    pub kappa: f64,
+    /// λ = 1 − γ − γ α_m / (1 − α_m): the start state's terms of the step
+    /// once the mass term is folded into the Newton matrix.
+    pub lambda: f64,
+}
+
+impl Coefficients {
+    /// The second-order, unconditionally stable choice for ρ∞ (clamped to [0, 1]).
+    pub fn new(h: f64, rho_inf: f64) -> Self {
+        let rho = rho_inf.clamp(0.0, 1.0);
+        let am = (2.0 * rho - 1.0) / (rho + 1.0);
+        let af = rho / (rho + 1.0);
+        let gamma = 0.5 - am + af;
+        let beta = 0.25 * (1.0 - am + af).powi(2);
+        Coefficients {
+            h,
+            am,
+            af,
+            beta,
+            gamma,
+            c_m: (1.0 - am) / (beta * h * h),
+            c_d: (1.0 - af) * gamma / (beta * h),
+            c_k: 1.0 - af,
+            kappa: beta * h * h * am / (1.0 - am) - (0.5 - beta) * h * h,
+            lambda: 1.0 - gamma - gamma * am / (1.0 - am),
+        }
+    }
+
+    /// The end-of-step acceleration and velocity of one dof for the end
+    /// displacement `x`, from the start (u, v, a).
+    #[inline]
+    pub fn end_rates(&self, x: f64, u: f64, v: f64, a: f64) -> (f64, f64) {
+        let (h, beta, gamma) = (self.h, self.beta, self.gamma);
+        let a1 = (x - u - h * v) / (beta * h * h) - (0.5 / beta - 1.0) * a;
+        (a1, v + h * ((1.0 - gamma) * a + gamma * a1))
+    }
+}
+
+/// The state at the start of a step: displacements as deviations `u` from
+/// the integrator's `origin` (the absolute displacement is origin + u).
+#[derive(Clone, Copy, Debug)]
+pub struct StepStart<'a> {
+    pub origin: &'a [f64],
+    pub u: &'a [f64],
+    pub v: &'a [f64],
+    pub a: &'a [f64],
+}
+
+/// Work counters of a run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Counters {
+    pub newton_iterations: usize,
+    pub factorizations: usize,
+}
+
+enum Solver {
+    Full(Box<full::FullNewton>),
+    Condensed(Box<condensed::CondensedNewton>),
+}
+
 /// The integrator state.
+///
+/// The step works on deviations from an origin (the static state, when
+/// [`GeneralizedAlpha::about`] is given one): the scheme turns the rounding of
+/// the end displacement, ε|x|, into an acceleration error ε|x|/(βh²) and a
+/// velocity error ε|x|γ/(βh), so x is kept as small as the vibration, not as
+/// large as the static deflection.
 pub struct GeneralizedAlpha {
     opt: GeneralizedAlphaOptions,
-    am: f64,
-    af: f64,
-    beta: f64,
-    gamma: f64,
+    co: Coefficients,
+    origin: Vec<f64>,
+    /// Displacements from the origin.
+    y: Vec<f64>,
     pub t: f64,
+    /// Displacements (origin + deviation).
     pub u: Vec<f64>,
     pub v: Vec<f64>,
     pub a: Vec<f64>,
-    lu: Option<faer::linalg::solvers::PartialPivLu<f64>>,
     pub steps: usize,
     pub newton_iterations: usize,
     pub factorizations: usize,
-    kt: Mat<f64>,
-    ct: Mat<f64>,
-    /// The linear part of the Newton matrix, c_m M + c_d D + (1 − α_f) K (the
-    /// step is fixed, so it is built once).
-    s0: Mat<f64>,
-    /// (row, column) pairs where a nonlinear element can have a tangent.
-    pairs: Vec<(usize, usize)>,
-    /// Newton-matrix coefficients of the damping and stiffness terms,
-    /// (1 − α_f) γ / (β h) and 1 − α_f (fixed with the step).
-    c_d: f64,
-    c_k: f64,
+    solver: Solver,
 }
 
 impl GeneralizedAlpha {
@@ -71,45 +166,44 @@ impl GeneralizedAlpha {
         v0: &[f64],
         opt: GeneralizedAlphaOptions,
     ) -> Self {
+        Self::about(sys, &vec![0.0; sys.dofs()], t0, u0, v0, opt)
+    }
+
+    /// As [`Self::new`], stepping the deviations from `origin` (the static
+    /// state): the same equations, with less rounding in the velocities.
+    pub fn about(
+        sys: &SecondOrderSystem,
+        origin: &[f64],
+        t0: f64,
+        u0: &[f64],
+        v0: &[f64],
+        opt: GeneralizedAlphaOptions,
+    ) -> Self {
         let n = sys.dofs();
-        let rho = opt.rho_inf.clamp(0.0, 1.0);
-        let am = (2.0 * rho - 1.0) / (rho + 1.0);
-        let af = rho / (rho + 1.0);
-        let gamma = 0.5 - am + af;
-        let beta = 0.25 * (1.0 - am + af).powi(2);
+        let co = Coefficients::new(opt.h, opt.rho_inf);
         let mut a = vec![0.0; n];
         let mut s = sys.scratch();
         sys.acceleration(u0, v0, &mut a, &mut s);
-        let h = opt.h;
-        let (c_m, c_d, c_k) = (
-            (1.0 - am) / (beta * h * h),
-            (1.0 - af) * gamma / (beta * h),
-            1.0 - af,
-        );
-        let s0 = Mat::from_fn(n, n, |i, j| {
-            c_m * sys.m[(i, j)] + c_d * sys.d[(i, j)] + c_k * sys.k[(i, j)]
-        });
-        let pairs = sys.fnl.element_dof_pairs();
+        let (solver, factorizations) = match opt.system {
+            NewtonSystem::Full => (Solver::Full(Box::new(full::FullNewton::new(sys, &co, origin))), 0),
+            NewtonSystem::Condensed => (
+                Solver::Condensed(Box::new(condensed::CondensedNewton::new(sys, &co, origin))),
+                1,
+            ),
+        };
         GeneralizedAlpha {
             opt,
-            am,
-            af,
-            beta,
-            gamma,
+            co,
+            origin: origin.to_vec(),
+            y: u0.iter().zip(origin).map(|(u, o)| u - o).collect(),
             t: t0,
             u: u0.to_vec(),
             v: v0.to_vec(),
             a,
-            lu: None,
             steps: 0,
             newton_iterations: 0,
-            factorizations: 0,
-            kt: Mat::zeros(n, n),
-            ct: Mat::zeros(n, n),
-            s0,
-            pairs,
-            c_d,
-            c_k,
+            factorizations,
+            solver,
         }
     }
 
@@ -120,99 +214,60 @@ impl GeneralizedAlpha {
 
     /// One step of size h.
     pub fn step(&mut self, sys: &SecondOrderSystem) -> Result<(), IntegrationError> {
+        let start = StepStart {
+            origin: &self.origin,
+            u: &self.y,
+            v: &self.v,
+            a: &self.a,
+        };
+        let mut count = Counters::default();
+        let solved = match &mut self.solver {
+            Solver::Full(s) => s.solve(sys, &self.co, &self.opt, start, &mut count),
+            Solver::Condensed(s) => s.solve(sys, &self.co, &self.opt, start, &mut count),
+        };
+        self.newton_iterations += count.newton_iterations;
+        self.factorizations += count.factorizations;
+        let x = solved.map_err(|e| e.at(self.t + self.opt.h))?;
         let n = sys.dofs();
-        let h = self.opt.h;
-        let (am, af, beta, gamma) = (self.am, self.af, self.beta, self.gamma);
-        let mut ws = sys.fnl.workspace();
-        // Predictor: constant acceleration.
-        let mut x: Vec<f64> = (0..n)
-            .map(|i| self.u[i] + h * self.v[i] + 0.5 * h * h * self.a[i])
-            .collect();
-        let (mut a1, mut v1, mut uf, mut vf) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut fnl = vec![0.0; n];
-        let mut refreshed = false;
-        let mut prev_norm = f64::INFINITY;
-        let (c_d, c_k) = (self.c_d, self.c_k);
-        for it in 0..self.opt.max_newton {
-            for i in 0..n {
-                a1[i] = (x[i] - self.u[i] - h * self.v[i]) / (beta * h * h) - (0.5 / beta - 1.0) * self.a[i];
-                v1[i] = self.v[i] + h * ((1.0 - gamma) * self.a[i] + gamma * a1[i]);
-                uf[i] = (1.0 - af) * x[i] + af * self.u[i];
-                vf[i] = (1.0 - af) * v1[i] + af * self.v[i];
-            }
-            let need_tangent = self.lu.is_none() || (it > 0 && !refreshed && it % 4 == 0);
-            if need_tangent {
-                sys.fnl
-                    .tangent(&uf, &vf, &mut fnl, &mut self.kt, Some(&mut self.ct), &mut ws);
-            } else {
-                sys.fnl.eval(&uf, &vf, &mut fnl, &mut ws);
-            }
-            // R = M a_m + D v_f + K u_f + F_nl − F_out, the products by faer's
-            // mat-vec (a scalar loop over (i, j) was half of the step's time).
-            // The products are sequential: a parallel product of this size
-            // costs more in synchronization than it saves. (The LU below
-            // follows faer's global parallelism; `squeal run` sets it to
-            // sequential while its integrations share the cores.)
-            let amv = Col::<f64>::from_fn(n, |j| (1.0 - am) * a1[j] + am * self.a[j]);
-            let (vfc, ufc) = (
-                Col::<f64>::from_fn(n, |j| vf[j]),
-                Col::<f64>::from_fn(n, |j| uf[j]),
-            );
-            let mut lin = Col::<f64>::zeros(n);
-            for (mat, vec, accum) in [
-                (&sys.m, &amv, Accum::Replace),
-                (&sys.d, &vfc, Accum::Add),
-                (&sys.k, &ufc, Accum::Add),
-            ] {
-                matmul(lin.as_mat_mut(), accum, mat.as_ref(), vec.as_mat(), 1.0, Par::Seq);
-            }
-            let r = Col::<f64>::from_fn(n, |i| -(lin[i] + fnl[i] - sys.f_out[i]));
-            if need_tangent {
-                let mut jac = self.s0.clone();
-                for &(i, j) in &self.pairs {
-                    jac[(i, j)] += c_d * self.ct[(i, j)] + c_k * self.kt[(i, j)];
-                }
-                self.lu = Some(jac.partial_piv_lu());
-                self.factorizations += 1;
-                refreshed = true;
-            }
-            let dx = self.lu.as_ref().expect("factorized").solve(&r);
-            self.newton_iterations += 1;
-            let dnorm = dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if !dnorm.is_finite() {
-                return Err(IntegrationError::NonFinite { t: self.t + h });
-            }
-            for i in 0..n {
-                x[i] += dx[i];
-            }
-            let step_norm = (0..n).fold(0.0f64, |m, i| m.max((x[i] - self.u[i]).abs()));
-            // Rounding floor: updates at the level of the last bits of x.
-            let floor = 8.0 * f64::EPSILON * x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if dnorm <= (self.opt.tol * step_norm).max(floor) {
-                for i in 0..n {
-                    a1[i] =
-                        (x[i] - self.u[i] - h * self.v[i]) / (beta * h * h) - (0.5 / beta - 1.0) * self.a[i];
-                    v1[i] = self.v[i] + h * ((1.0 - gamma) * self.a[i] + gamma * a1[i]);
-                }
-                self.u = x;
-                self.v = v1;
-                self.a = a1;
-                self.t += h;
-                self.steps += 1;
-                return Ok(());
-            }
-            // A slow modified-Newton contraction: refresh the tangent next time.
-            if dnorm > 0.5 * prev_norm && !refreshed {
-                self.lu = None;
-            }
-            prev_norm = dnorm;
+        let (mut a1, mut v1) = (vec![0.0; n], vec![0.0; n]);
+        for i in 0..n {
+            (a1[i], v1[i]) = self.co.end_rates(x[i], self.y[i], self.v[i], self.a[i]);
+            self.u[i] = self.origin[i] + x[i];
         }
-        Err(IntegrationError::Newton {
-            t: self.t + h,
-            why: format!(
-                "no convergence in {} iterations; reduce the time step",
-                self.opt.max_newton
-            ),
-        })
+        self.y = x;
+        self.v = v1;
+        self.a = a1;
+        self.t += self.opt.h;
+        self.steps += 1;
+        Ok(())
     }
+}
+
+/// Why a step's Newton iteration failed (the time is added by the caller).
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// An update was not finite.
+    NonFinite,
+    /// No convergence in this many iterations.
+    NoConvergence(usize),
+}
+
+impl StepFailure {
+    fn at(self, t: f64) -> IntegrationError {
+        match self {
+            StepFailure::NonFinite => IntegrationError::NonFinite { t },
+            StepFailure::NoConvergence(iterations) => IntegrationError::Newton { t, iterations },
+        }
+    }
+}
+
+/// The largest absolute entry.
+fn max_abs(x: impl IntoIterator<Item = f64>) -> f64 {
+    x.into_iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// Rounding floor of a Newton update: the level of the last bits of the
+/// displacements `x` (deviations from `origin`).
+fn rounding_floor(origin: &[f64], x: &[f64]) -> f64 {
+    8.0 * f64::EPSILON * max_abs(origin.iter().zip(x).map(|(o, x)| o + x))
 }
