@@ -3,20 +3,49 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::Args;
-use squeal::bench::{run_bench, table, BenchError, BenchSettings, ScalingSettings};
+use clap::{Args, ValueEnum};
+use squeal::bench::{run_bench, table, BenchError, BenchSettings, Part, ScalingSettings};
 use squeal::grid::parse_grid;
 
 use super::errors::{file_failure, grid_failure, source_failure};
 use super::{CmdResult, Failure};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PartArg {
+    /// One GCHBM solve of the brake from scratch.
+    B1,
+    /// The GCHBM μ sweep of the brake.
+    B2,
+    /// The brake's time integration, condensed against full Newton.
+    B3,
+    /// squeal's Runge–Kutta against scipy on the two-mode model.
+    B4,
+    /// Scaling on generated pad chains (about 15 minutes).
+    B5,
+}
+
+impl PartArg {
+    fn part(self) -> Part {
+        match self {
+            PartArg::B1 => Part::B1,
+            PartArg::B2 => Part::B2,
+            PartArg::B3 => Part::B3,
+            PartArg::B4 => Part::B4,
+            PartArg::B5 => Part::B5,
+        }
+    }
+}
 
 #[derive(Args)]
 pub struct BenchArgs {
     /// Output folder (bench.json and every part's results).
     #[arg(long, value_name = "DIR", default_value = "bench")]
     out: PathBuf,
+    /// The benchmarks to run, comma separated (default: all).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "b1,b2,b3,b4,b5")]
+    parts: Vec<PartArg>,
     /// Friction coefficient of B1 and B3 (the first study case).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.28)]
     mu: f64,
     /// The μ grid of B2.
     #[arg(long, default_value = "0.23:0.33:0.02")]
@@ -24,15 +53,9 @@ pub struct BenchArgs {
     /// Simulated time of B4 [s] on the two-mode model.
     #[arg(long, default_value_t = 2.0)]
     b4_t_end: f64,
-    /// Skip B3 (the brake time integration takes minutes).
-    #[arg(long)]
-    no_time_integration: bool,
     /// Contact counts of B5's generated pad chains.
     #[arg(long, value_delimiter = ',', default_value = "9,36,144")]
     b5_contacts: Vec<usize>,
-    /// Skip B5 (the scaling runs take about 15 minutes).
-    #[arg(long)]
-    no_b5: bool,
     /// B5 leaves out problems with more unknowns than this (the dense
     /// least-squares step grows as the cube).
     #[arg(long, default_value_t = 4000)]
@@ -49,8 +72,8 @@ pub fn run(a: BenchArgs) -> CmdResult {
         mu: a.mu,
         sweep_grid: parse_grid(&a.sweep_mu).map_err(|e| grid_failure("--sweep-mu", e))?,
         b4_t_end: a.b4_t_end,
-        time_integration: !a.no_time_integration,
-        scaling: (!a.no_b5 && !a.b5_contacts.is_empty()).then(|| ScalingSettings {
+        parts: a.parts.iter().map(|p| p.part()).collect(),
+        scaling: (!a.b5_contacts.is_empty()).then(|| ScalingSettings {
             contacts: a.b5_contacts.clone(),
             max_unknowns: a.b5_max_unknowns,
             timeout_s: a.b5_timeout,

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use squeal::integrate::{fit_of, integrate, write_integration, IntegrateError, IntegrateRequest, Integrated};
+use squeal::time_integration::generalized_alpha::NewtonSystem;
 use squeal::time_integration::Method;
 
 use super::errors::{file_failure, flag};
@@ -18,6 +19,14 @@ pub enum MethodArg {
     Rk,
     /// Generalized-α, fixed step, Newton with the exact tangent.
     Implicit,
+}
+
+#[derive(Clone, Copy, ValueEnum, Debug)]
+pub enum NewtonArg {
+    /// Newton on the nonlinear elements' dofs, the linear part factorized once.
+    Condensed,
+    /// Newton on every dof, the whole Newton matrix refactorized.
+    Full,
 }
 
 #[derive(Args)]
@@ -45,6 +54,11 @@ pub struct IntegrateArgs {
     /// Spectral radius at infinity of the implicit scheme, in [0, 1].
     #[arg(long, default_value_t = 1.0)]
     rho_inf: f64,
+    /// How the implicit scheme solves its Newton equations: on the nonlinear
+    /// elements' dofs with the linear part factorized once (condensed), or on
+    /// every dof with the whole Newton matrix (full, the reference).
+    #[arg(long, value_enum, default_value = "condensed")]
+    newton: NewtonArg,
     /// Integrate exactly to --t-end, without the stationarity stop ("stationary"
     /// then says whether the last windows pass the test).
     #[arg(long)]
@@ -99,6 +113,10 @@ impl IntegrateArgs {
             atol: self.atol,
             dt: self.dt,
             rho_inf: self.rho_inf,
+            newton: match self.newton {
+                NewtonArg::Condensed => NewtonSystem::Condensed,
+                NewtonArg::Full => NewtonSystem::Full,
+            },
             fixed_end: self.fixed_end,
             perturbation: self.perturbation,
             from: self.from.clone(),

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use squeal_core::model::Model;
 use squeal_core::SecondOrderSystem;
 use squeal_hb::steady_state::default_n_tau;
+use squeal_time::generalized_alpha::NewtonSystem;
 use squeal_time::record_fit::fit_record;
 use squeal_time::response::{summarize, ResponseSummary};
 use squeal_time::{
@@ -41,6 +42,9 @@ pub struct IntegrateRequest {
     pub dt: Option<f64>,
     /// Spectral radius at infinity of the implicit scheme, in [0, 1].
     pub rho_inf: f64,
+    /// How the implicit scheme solves its Newton equations.
+    #[serde(default)]
+    pub newton: NewtonSystem,
     /// Integrate exactly to `t_end`, without the stationarity stop.
     pub fixed_end: bool,
     /// Amplitude \[m\] of the initial perturbation along the unstable modes
@@ -71,6 +75,7 @@ impl Default for IntegrateRequest {
             atol: None,
             dt: None,
             rho_inf: 1.0,
+            newton: NewtonSystem::Condensed,
             fixed_end: false,
             perturbation: None,
             from: None,
@@ -334,6 +339,7 @@ fn options(model: &Model, req: &IntegrateRequest, freqs: &[f64], amp: f64) -> Ru
         omega_ref: 2.0 * std::f64::consts::PI * f_hi,
         dt: req.dt.unwrap_or(1.0 / (200.0 * f_hi)),
         rho_inf: req.rho_inf,
+        newton: req.newton,
         fs: req.fs.unwrap_or(40.0 * f_hi),
         window: req.window.unwrap_or(50.0 / f_lo),
         stationary_windows: 4,

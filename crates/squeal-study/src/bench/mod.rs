@@ -4,7 +4,9 @@
 //! - B1: one GCHBM solve of the brake at the first study μ, from the CEA
 //!   start, with the solver's own per-stage split;
 //! - B2: the GCHBM μ sweep of the study, total and per point;
-//! - B3: the time integration of the same model at the same μ, and B3 / B1;
+//! - B3: the time integration of the same model at the same μ on the
+//!   condensed Newton, a stretch of it on the full Newton it replaces
+//!   ([`time_step`]), and B3 / B1;
 //! - B4: our Dormand–Prince integrator against scipy's `solve_ivp` (DOP853)
 //!   on the two-mode model, same tolerances and interval
 //!   (`tests/python/scipy_integrate.py`, which runs the `squeal` binary);
@@ -14,6 +16,7 @@
 
 pub mod limit;
 pub mod scaling;
+pub mod time_step;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -22,16 +25,25 @@ use serde::{Deserialize, Serialize};
 use squeal_core::model::format;
 use squeal_core::profile::StageTimes;
 use squeal_hb::steady_state::{Condensation, Settings};
-use squeal_time::Method;
 
 use crate::build::write_build;
-use crate::integrate::{integrate, IntegrateRequest};
 use crate::results::{read_json, write_json, ResultFileError, VERSION};
 use crate::solve::{solve, SolveRequest, SolveStart};
 use crate::source::{build_brake, example, load_case, SourceError};
 use crate::sweep::{run_sweep, SweepRequest};
 pub use limit::{lu_rate, DenseLu};
 pub use scaling::{Scaling, ScalingSettings};
+pub use time_step::TimeBench;
+
+/// One benchmark.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Part {
+    B1,
+    B2,
+    B3,
+    B4,
+    B5,
+}
 
 /// What to measure.
 #[derive(Clone, Debug)]
@@ -44,8 +56,8 @@ pub struct BenchSettings {
     pub sweep_grid: Vec<f64>,
     /// Simulated time of B4 \[s\] on the two-mode model.
     pub b4_t_end: f64,
-    /// Run B3 (the brake's time integration takes minutes).
-    pub time_integration: bool,
+    /// The parts to run.
+    pub parts: Vec<Part>,
     /// B5, or none.
     pub scaling: Option<ScalingSettings>,
     /// The `squeal` binary (B4 and B5 run it in processes of their own).
@@ -83,17 +95,6 @@ pub struct SweepBench {
     pub wall_time_s: f64,
     pub per_point_s: f64,
     pub per_warm_point_s: Option<f64>,
-}
-
-/// B3: the brake's time integration.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct TimeBench {
-    pub method: String,
-    pub stationary: bool,
-    pub t_end: f64,
-    pub steps: usize,
-    pub wall_time_s: f64,
-    pub frequencies_hz: Vec<f64>,
 }
 
 /// B4 as the scipy script writes it.
@@ -186,49 +187,73 @@ pub fn run_bench(b: &BenchSettings, progress: &mut dyn FnMut(&str)) -> Result<Be
         squeal_version: VERSION.into(),
         ..BenchFile::default()
     };
-    progress("model: the built-in brake");
-    let model_dir = b.out.join("model");
+    let on = |part: Part| b.parts.contains(&part);
+    if on(Part::B1) || on(Part::B2) || on(Part::B3) {
+        progress("model: the built-in brake");
+        let (model, name) = brake_model(&b.out.join("model"))?;
+        brake_parts(b, &model, &name, &mut f, progress)?;
+    }
+    if on(Part::B4) {
+        progress("B4: squeal rk against scipy DOP853 on the two-mode model");
+        match b4_scipy(b) {
+            Ok(s) => f.b4_scipy = Some(s),
+            Err(note) => f.notes.push(note),
+        }
+    }
+    if let (true, Some(sc)) = (on(Part::B5), &b.scaling) {
+        f.b5_scaling = Some(scaling::run(sc, &b.exe, &b.out.join("b5"), progress)?);
+    }
+    let (seconds, rate) = lu_rate(limit::LU_SIZE, 5);
+    if let Some(b1) = &f.b1_gchbm {
+        f.dense_lu = Some(DenseLu::new(seconds, rate, b1.unknowns, b1.wall_per_iteration_s));
+    }
+    write_json(&b.out.join("bench.json"), &f)?;
+    Ok(f)
+}
+
+/// The built-in brake, built and written to `dir`, and its model file's name.
+fn brake_model(dir: &Path) -> Result<(squeal_core::Model, String), BenchError> {
     let t0 = Instant::now();
     let case = load_case(None, &[]).map_err(SourceError::from)?;
     let brake = build_brake(&case, &mut |_| {}).map_err(SourceError::from)?;
-    write_build(&brake, &case, &model_dir, None, t0).map_err(|e| BenchError::Part {
+    write_build(&brake, &case, dir, None, t0).map_err(|e| BenchError::Part {
         name: "model",
         message: e.to_string(),
     })?;
-    let model = brake.model;
-    let name = model_dir.join("brake.toml").display().to_string();
+    Ok((brake.model, dir.join("brake.toml").display().to_string()))
+}
+
+/// B1, B2 and B3 on the brake, those of them `b` asks for.
+fn brake_parts(
+    b: &BenchSettings,
+    model: &squeal_core::Model,
+    name: &str,
+    f: &mut BenchFile,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(), BenchError> {
     let settings = Settings {
         condense: Condensation::Gaps,
         ..Settings::default()
     };
-    progress(&format!("B1: GCHBM of the brake at μ = {}", b.mu));
-    let b1 = b1_solve(&model, &name, b.mu, &settings)?;
-    progress(&format!("B2: GCHBM sweep over {} points", b.sweep_grid.len()));
-    f.b2_sweep = Some(b2_sweep(&model, &name, b, &settings)?);
-    if b.time_integration {
-        progress("B3: time integration of the brake");
-        let b3 = b3_integrate(
-            &model,
-            &name,
+    if b.parts.contains(&Part::B1) {
+        progress(&format!("B1: GCHBM of the brake at μ = {}", b.mu));
+        f.b1_gchbm = Some(b1_solve(model, name, b.mu, &settings)?);
+    }
+    if b.parts.contains(&Part::B2) {
+        progress(&format!("B2: GCHBM sweep over {} points", b.sweep_grid.len()));
+        f.b2_sweep = Some(b2_sweep(model, name, b, &settings)?);
+    }
+    if b.parts.contains(&Part::B3) {
+        progress(&format!(
+            "B3: time integration of the brake at μ = {}, {} s, condensed and full Newton",
             b.mu,
-            b1.frequencies_hz.first().copied().unwrap_or(1000.0),
-        )?;
-        f.b3_over_b1 = Some(b3.wall_time_s / b1.wall_time_s);
+            time_step::T_END
+        ));
+        let b3 = time_step::run(model, name, b.mu)?;
+        f.b3_over_b1 = f.b1_gchbm.as_ref().map(|b1| b3.wall_time_s / b1.wall_time_s);
         f.b3_time_integration = Some(b3);
     }
-    progress("B4: squeal rk against scipy DOP853 on the two-mode model");
-    match b4_scipy(b) {
-        Ok(s) => f.b4_scipy = Some(s),
-        Err(note) => f.notes.push(note),
-    }
-    if let Some(sc) = &b.scaling {
-        f.b5_scaling = Some(scaling::run(sc, &b.exe, &b.out.join("b5"), progress)?);
-    }
-    let (seconds, rate) = lu_rate(limit::LU_SIZE, 5);
-    f.dense_lu = Some(DenseLu::new(seconds, rate, b1.unknowns, b1.wall_per_iteration_s));
-    f.b1_gchbm = Some(b1);
-    write_json(&b.out.join("bench.json"), &f)?;
-    Ok(f)
+    Ok(())
 }
 
 fn b1_solve(
@@ -301,34 +326,6 @@ fn b2_sweep(
     })
 }
 
-/// Steps per period of B3's implicit integration.
-const B3_STEPS_PER_PERIOD: f64 = 48.0;
-/// Simulated time of B3 [s].
-const B3_T_END: f64 = 4.0;
-
-fn b3_integrate(model: &squeal_core::Model, name: &str, mu: f64, f_hz: f64) -> Result<TimeBench, BenchError> {
-    let req = IntegrateRequest {
-        mu: Some(mu),
-        method: Method::Implicit,
-        dt: Some(1.0 / (B3_STEPS_PER_PERIOD * 1.02 * f_hz)),
-        t_end: Some(B3_T_END),
-        ..IntegrateRequest::default()
-    };
-    let it = integrate(model, name, &req, &mut |_, _| {}, &mut |_| {}).map_err(|e| BenchError::Part {
-        name: "B3",
-        message: e.to_string(),
-    })?;
-    let t = &it.file;
-    Ok(TimeBench {
-        method: "implicit generalized-α, 48 steps per period".into(),
-        stationary: t.stationary,
-        t_end: t.t_end,
-        steps: t.steps,
-        wall_time_s: t.wall_time_s,
-        frequencies_hz: t.response.frequencies_hz.clone(),
-    })
-}
-
 /// B4, or why it was skipped.
 fn b4_scipy(b: &BenchSettings) -> Result<ScipyBench, String> {
     let dir = b.out.join("two-mode");
@@ -385,10 +382,8 @@ pub fn table(f: &BenchFile) -> String {
         );
     }
     if let (Some(b3), Some(r)) = (&f.b3_time_integration, f.b3_over_b1) {
-        t += &format!(
-            "| B3 time integration | {:.1} s | B3 / B1 = {r:.1} |\n",
-            b3.wall_time_s
-        );
+        t += &time_step::table(b3);
+        t += &format!("| B3 / B1 | time integration over GCHBM | {r:.1} |\n");
     }
     if let Some(r) = f
         .b4_scipy
