@@ -13,7 +13,8 @@
 //! multi-frequency Fourier coefficients of a steady state and their harmonic
 //! set, eq. (14) ([`harmonics`]); and small services: μ grids ([`grid`]),
 //! atomic result files ([`atomic_file`]), wall time per solver stage
-//! ([`profile`]), dense symmetric eigenproblems ([`dense_eigen`]), the
+//! ([`profile`]), dense symmetric eigenproblems ([`dense_eigen`]), dense LU
+//! with its parallelism chosen by size ([`dense_lu`]), the
 //! normalization of complex shapes ([`shape`]) and the shared test problems
 //! ([`test_problems`]).
 
@@ -25,6 +26,7 @@
 
 pub mod atomic_file;
 pub mod dense_eigen;
+pub mod dense_lu;
 pub mod grid;
 pub mod harmonics;
 pub mod model;

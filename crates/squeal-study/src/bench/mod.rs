@@ -31,7 +31,7 @@ use crate::results::{read_json, write_json, ResultFileError, VERSION};
 use crate::solve::{solve, SolveRequest, SolveStart};
 use crate::source::{build_brake, example, load_case, SourceError};
 use crate::sweep::{run_sweep, SweepRequest};
-pub use limit::{lu_rate, DenseLu};
+pub use limit::{lu_rate, lu_threads, DenseLu, LuThreads};
 pub use scaling::{Scaling, ScalingSettings};
 pub use time_step::TimeBench;
 
@@ -165,6 +165,9 @@ pub struct BenchFile {
     pub b4_scipy: Option<ScipyBench>,
     pub b5_scaling: Option<Scaling>,
     pub dense_lu: Option<DenseLu>,
+    /// The dense LU by size on one thread and on two.
+    #[serde(default)]
+    pub lu_threads: Vec<LuThreads>,
     pub notes: Vec<String>,
 }
 
@@ -204,6 +207,7 @@ pub fn run_bench(b: &BenchSettings, progress: &mut dyn FnMut(&str)) -> Result<Be
         f.b5_scaling = Some(scaling::run(sc, &b.exe, &b.out.join("b5"), progress)?);
     }
     let (seconds, rate) = lu_rate(limit::LU_SIZE, 5);
+    f.lu_threads = lu_threads(2);
     if let Some(b1) = &f.b1_gchbm {
         f.dense_lu = Some(DenseLu::new(seconds, rate, b1.unknowns, b1.wall_per_iteration_s));
     }
@@ -381,8 +385,10 @@ pub fn table(f: &BenchFile) -> String {
                 ))
         );
     }
-    if let (Some(b3), Some(r)) = (&f.b3_time_integration, f.b3_over_b1) {
+    if let Some(b3) = &f.b3_time_integration {
         t += &time_step::table(b3);
+    }
+    if let Some(r) = f.b3_over_b1 {
         t += &format!("| B3 / B1 | time integration over GCHBM | {r:.1} |\n");
     }
     if let Some(r) = f
@@ -397,6 +403,9 @@ pub fn table(f: &BenchFile) -> String {
     }
     if let Some(lu) = &f.dense_lu {
         t += &lu.table_row();
+    }
+    if !f.lu_threads.is_empty() {
+        t += &limit::lu_threads_row(&f.lu_threads);
     }
     for n in &f.notes {
         t += &format!("note: {n}\n");

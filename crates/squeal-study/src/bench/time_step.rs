@@ -191,7 +191,7 @@ fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
 /// Its rows of the benchmark table.
 pub fn table(b: &TimeBench) -> String {
     let mut t = format!(
-        "| B3 time integration, brake, μ = {}, {} steps of {:.3e} s ({} per period of {:.1} Hz), {} s | {:.1} s, {:.1} µs per step (target ≤ {} s) | full Newton estimate {:.0} s: {:.0} × |\n",
+        "| B3 time integration, brake, μ = {}, {} steps of {:.3e} s ({} per period of {:.1} Hz), {:.2} s | {:.1} s, {:.1} µs per step (target ≤ {} s) | full Newton estimate {:.0} s: {:.0} × |\n",
         b.mu,
         b.steps,
         b.dt,
@@ -206,9 +206,12 @@ pub fn table(b: &TimeBench) -> String {
     );
     for p in &b.stretch {
         t += &format!(
-            "| B3 stretch {} s, {:?} Newton, {} thread(s) | {:.1} µs per step, {:.2} Newton iterations per step | |\n",
+            "| B3 stretch {} s, {} Newton, {} thread(s) | {:.1} µs per step, {:.2} Newton iterations per step | |\n",
             STRETCH_S,
-            p.newton,
+            match p.newton {
+                NewtonSystem::Condensed => "condensed",
+                NewtonSystem::Full => "full",
+            },
             p.threads,
             1e6 * p.per_step_s,
             p.newton_iterations as f64 / p.steps.max(1) as f64

@@ -28,6 +28,7 @@ use faer::{Accum, Col, ColRef, Mat, Par};
 use super::{
     max_abs, rounding_floor, Coefficients, Counters, GeneralizedAlphaOptions, StepFailure, StepStart,
 };
+use squeal_core::dense_lu::Lu;
 use squeal_core::nonlinear::{DofSubset, GapLaw, Workspace};
 use squeal_core::SecondOrderSystem;
 
@@ -387,7 +388,8 @@ impl DofNewton {
                 1.0,
                 Par::Seq,
             );
-            let dx = jac.partial_piv_lu().solve(&hres);
+            let dx = Lu::new(jac.as_ref()).solve(hres.as_mat());
+            let dx = dx.col(0);
             count.newton_iterations += 1;
             let dnorm = max_abs(dx.iter().copied());
             if !dnorm.is_finite() {

@@ -3,17 +3,17 @@
 //! modified Newton: the tangent is kept while the iteration contracts fast).
 
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{Accum, Col, Mat, Par};
 
 use super::{
     max_abs, rounding_floor, Coefficients, Counters, GeneralizedAlphaOptions, StepFailure, StepStart,
 };
+use squeal_core::dense_lu::Lu;
 use squeal_core::SecondOrderSystem;
 
 /// The full-Newton solver's factors and scratch.
 pub struct FullNewton {
-    lu: Option<PartialPivLu<f64>>,
+    lu: Option<Lu>,
     kt: Mat<f64>,
     ct: Mat<f64>,
     /// The linear part of the Newton matrix, c_m M + c_d D + c_k K (the
@@ -82,8 +82,8 @@ impl FullNewton {
             // R = M a_m + D v_f + K u_f + F_nl − (F_out − K·origin), u_f the
             // deviation, the products by faer's
             // mat-vec, sequential: a parallel product of this size costs more
-            // in synchronization than it saves. (The LU below follows faer's
-            // global parallelism.)
+            // in synchronization than it saves (the LU below is parallel only
+            // from `dense_lu::PARALLEL_FROM` rows).
             let amv = Col::<f64>::from_fn(n, |j| (1.0 - am) * a1[j] + am * s.a[j]);
             let (vfc, ufc) = (
                 Col::<f64>::from_fn(n, |j| vf[j]),
@@ -103,11 +103,12 @@ impl FullNewton {
                 for &(i, j) in &self.pairs {
                     jac[(i, j)] += co.c_d * self.ct[(i, j)] + co.c_k * self.kt[(i, j)];
                 }
-                self.lu = Some(jac.partial_piv_lu());
+                self.lu = Some(Lu::new(jac.as_ref()));
                 count.factorizations += 1;
                 refreshed = true;
             }
-            let dx = self.lu.as_ref().expect("factorized").solve(&r);
+            let dx = self.lu.as_ref().expect("factorized").solve(r.as_mat());
+            let dx = dx.col(0);
             count.newton_iterations += 1;
             let dnorm = max_abs(dx.iter().copied());
             if !dnorm.is_finite() {
