@@ -101,6 +101,16 @@ impl SecondOrderSystem {
             s.v[c] = v[g];
         }
         self.fnl.eval_subset(&self.nl, &s.u, &s.v, &mut s.f, &mut s.ws);
+        if n <= SMALL_PRODUCT {
+            self.small_products(a, s);
+        } else {
+            self.faer_products(a, s);
+        }
+    }
+
+    /// The products of [`Self::acceleration`] by faer, after the forces are
+    /// in `s.f`.
+    fn faer_products(&self, a: &mut [f64], s: &Scratch) {
         let mut acc = ColMut::from_slice_mut(a);
         acc.copy_from(&self.minv_f);
         matmul(
@@ -123,6 +133,31 @@ impl SecondOrderSystem {
     }
 }
 
+/// Up to this many dofs [`SecondOrderSystem::acceleration`] forms its
+/// products by plain dot products: faer's product costs a fixed overhead per
+/// call that a 7-dof model's whole right-hand side does not repay (25 % slower
+/// Runge–Kutta on the two-mode model, `squeal bench` B4).
+const SMALL_PRODUCT: usize = 32;
+
+impl SecondOrderSystem {
+    /// The products of [`Self::acceleration`] for a small model, after the
+    /// forces are in `s.f`.
+    fn small_products(&self, a: &mut [f64], s: &Scratch) {
+        let (n, q) = (self.dofs(), s.f.len());
+        for i in 0..n {
+            let col = self.minv_kd_t.col(i);
+            let mut x = self.minv_f[i];
+            for j in 0..2 * n {
+                x -= col[j] * s.y[j];
+            }
+            for c in 0..q {
+                x -= self.minv_nl[(i, c)] * s.f[c];
+            }
+            a[i] = x;
+        }
+    }
+}
+
 /// Scratch space of [`SecondOrderSystem::acceleration`].
 #[derive(Clone, Debug)]
 pub struct Scratch {
@@ -131,4 +166,31 @@ pub struct Scratch {
     u: Vec<f64>,
     v: Vec<f64>,
     f: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::examples::two_mode;
+
+    /// The dot-product path of a small model and faer's products give the
+    /// same acceleration, with the contacts closed and open.
+    #[test]
+    fn small_and_faer_products_agree() {
+        let sys = SecondOrderSystem::from_model(&two_mode(), 0.3).unwrap();
+        let n = sys.dofs();
+        let mut s = sys.scratch();
+        for scale in [1e-6, -1e-3] {
+            let u: Vec<f64> = (0..n).map(|i| scale * (1.0 + i as f64).sin()).collect();
+            let v: Vec<f64> = (0..n).map(|i| 1e3 * scale * (2.0 + i as f64).cos()).collect();
+            let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+            sys.acceleration(&u, &v, &mut a, &mut s);
+            sys.faer_products(&mut b, &s);
+            let top = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(top > 0.0);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-12 * top, "{x} vs {y}");
+            }
+        }
+    }
 }

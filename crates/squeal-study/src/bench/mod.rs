@@ -11,9 +11,12 @@
 //!   on the two-mode model, same tolerances and interval
 //!   (`tests/python/scipy_integrate.py`, which runs the `squeal` binary);
 //! - B5: scaling on generated pad chains ([`scaling`]);
-//! - the compute limit: the machine's dense-LU rate, and the time one
-//!   factorization of B1's Jacobian takes at that rate ([`limit`]).
+//! - the compute limit: the machine's dense-LU rate, the time one
+//!   factorization of B1's Jacobian takes at that rate, and the LU on one and
+//!   two threads by size ([`limit`]);
+//! - a figure per part that ran ([`figures`]).
 
+pub mod figures;
 pub mod limit;
 pub mod scaling;
 pub mod time_step;
@@ -212,6 +215,10 @@ pub fn run_bench(b: &BenchSettings, progress: &mut dyn FnMut(&str)) -> Result<Be
         f.dense_lu = Some(DenseLu::new(seconds, rate, b1.unknowns, b1.wall_per_iteration_s));
     }
     write_json(&b.out.join("bench.json"), &f)?;
+    figures::write_figures(&f, &b.out).map_err(|e| BenchError::Part {
+        name: "figures",
+        message: format!("{e:#}"),
+    })?;
     Ok(f)
 }
 
