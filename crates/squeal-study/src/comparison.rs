@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use squeal_core::harmonics::Coefficients;
-use squeal_core::harmonics::{sample_grid, synthesize, synthesize_velocity};
+use squeal_core::harmonics::{sample_grid, synthesize_many};
 use squeal_time::response::{summarize, ResponseSummary};
 
 /// Sampled response of a harmonic-balance solution: (u\[dof\]\[sample\],
@@ -19,12 +19,8 @@ pub fn hb_signals(c: &Coefficients, freqs_hz: &[f64], periods: f64) -> (Vec<Vec<
             .unwrap_or(1)
             .max(1);
     let (t, fs) = sample_grid(&omega, periods, 10 * hmax + 8);
-    let (mut u, mut v) = (Vec::new(), Vec::new());
-    for d in 0..c.dofs() {
-        let (cc, ss) = c.dof(d);
-        u.push(synthesize(&c.k, &cc, &ss, &omega, &t));
-        v.push(synthesize_velocity(&c.k, &cc, &ss, &omega, &t));
-    }
+    let (cos, sin): (Vec<_>, Vec<_>) = (0..c.dofs()).map(|d| c.dof(d)).unzip();
+    let (u, v) = synthesize_many(&c.k, &cos, &sin, &omega, &t);
     (u, v, fs)
 }
 

@@ -9,4 +9,4 @@ pub mod synthesis;
 
 pub use coefficients::{Coefficients, ShapeError};
 pub use harmonic_set::{find_fundamental_row, harmonic_count, harmonic_set};
-pub use synthesis::{sample_grid, synthesize, synthesize_velocity};
+pub use synthesis::{sample_grid, synthesize, synthesize_many, synthesize_velocity};

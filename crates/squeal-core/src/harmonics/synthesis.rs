@@ -75,6 +75,53 @@ pub fn synthesize_velocity(k: &[Vec<i32>], cos: &[f64], sin: &[f64], omega: &[f6
         .collect()
 }
 
+/// `x(t)` and `ẋ(t)` of several signals on one harmonic set and one time
+/// grid (every dof of one solution): `cos[j]`, `sin[j]` are signal j's
+/// coefficients, one per row of `k`. The cosines and sines of every row's
+/// frequency are formed once for all signals, and the sums are two matrix
+/// products (signals × 2 rows) · (2 rows × times): one `sin_cos` per row
+/// and time instead of one per signal, row and time.
+///
+/// # Panics
+/// As [`synthesize`], for each signal.
+pub fn synthesize_many(
+    k: &[Vec<i32>],
+    cos: &[Vec<f64>],
+    sin: &[Vec<f64>],
+    omega: &[f64],
+    t: &[f64],
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    assert_eq!(cos.len(), sin.len(), "one sine list per cosine list");
+    let nr = k.len();
+    let w = row_frequencies(k, &vec![0.0; nr], &vec![0.0; nr], omega);
+    for (c, s) in cos.iter().zip(sin) {
+        assert_eq!(c.len(), nr, "one cosine coefficient per harmonic row");
+        assert_eq!(s.len(), nr, "one sine coefficient per harmonic row");
+    }
+    // Rows 0..nr: cos(w_r t), rows nr..2nr: sin(w_r t); a static row is 1, 0.
+    let table = faer::Mat::<f64>::from_fn(2 * nr, t.len(), |i, j| {
+        let r = i % nr;
+        match (w[r] == 0.0, i < nr) {
+            (true, true) => 1.0,
+            (true, false) => 0.0,
+            (false, true) => (w[r] * t[j]).cos(),
+            (false, false) => (w[r] * t[j]).sin(),
+        }
+    });
+    let m = cos.len();
+    let a_u = faer::Mat::<f64>::from_fn(m, 2 * nr, |j, i| if i < nr { cos[j][i] } else { sin[j][i - nr] });
+    let a_v = faer::Mat::<f64>::from_fn(m, 2 * nr, |j, i| {
+        if i < nr {
+            w[i] * sin[j][i]
+        } else {
+            -w[i - nr] * cos[j][i - nr]
+        }
+    });
+    let rows =
+        |x: faer::Mat<f64>| -> Vec<Vec<f64>> { (0..m).map(|j| x.row(j).iter().copied().collect()).collect() };
+    (rows(&a_u * &table), rows(&a_v * &table))
+}
+
 /// A uniform time grid `t_n = n / fs`, n = 0..N, for long quasi-periodic
 /// windows: it spans `periods` periods of the *slowest* fundamental
 /// (`N = ceil(periods · fs · 2π / min ω)`, the end point excluded so that the
@@ -112,6 +159,32 @@ pub fn sample_grid(omega: &[f64], periods: f64, samples_per_fastest_period: usiz
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shared-phase synthesis of several signals equals the synthesis
+    /// of each, displacement and velocity, on a torus with a static row.
+    #[test]
+    fn synthesize_many_matches_each_signal() {
+        let k = vec![vec![0, 0], vec![1, 0], vec![0, 1], vec![1, -1], vec![2, 1]];
+        let omega = [7.3, 11.9];
+        let t: Vec<f64> = (0..500).map(|i| 0.0137 * i as f64).collect();
+        let cos: Vec<Vec<f64>> = (0..3)
+            .map(|j| (0..5).map(|r| 0.3 + (j * 5 + r) as f64 * 0.1).collect())
+            .collect();
+        let sin: Vec<Vec<f64>> = (0..3)
+            .map(|j| (0..5).map(|r| -0.2 + (j + r) as f64 * 0.07).collect())
+            .collect();
+        let (u, v) = synthesize_many(&k, &cos, &sin, &omega, &t);
+        for j in 0..3 {
+            let (u1, v1) = (
+                synthesize(&k, &cos[j], &sin[j], &omega, &t),
+                synthesize_velocity(&k, &cos[j], &sin[j], &omega, &t),
+            );
+            for i in 0..t.len() {
+                assert!((u[j][i] - u1[i]).abs() < 1e-12, "u {j} {i}");
+                assert!((v[j][i] - v1[i]).abs() < 1e-11, "v {j} {i}");
+            }
+        }
+    }
 
     fn example() -> (Vec<Vec<i32>>, Vec<f64>, Vec<f64>, Vec<f64>) {
         let k = vec![vec![0, 0], vec![1, 0], vec![0, 1], vec![1, 1], vec![1, -1]];
