@@ -70,8 +70,10 @@ pub type CmdResult = Result<(), Failure>;
 )]
 struct Cli {
     /// Threads for the dense linear algebra (faer) and the parallel sweeps
-    /// (rayon); default: one per core. Results agree to solver tolerance
-    /// whatever the count.
+    /// (rayon). Default: the sweeps one per core, the dense kernels on one
+    /// thread (below about a thousand rows they are faster so on two cores,
+    /// see `squeal bench`). Results agree to solver tolerance whatever the
+    /// count.
     #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
     #[command(subcommand)]
@@ -145,7 +147,13 @@ pub fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { EXIT_BAD_INPUT } else { 0 });
         }
     };
-    let threads = cli.threads.map_or(Ok(()), |n| set_threads(n as usize));
+    let threads = cli.threads.map_or_else(
+        || {
+            faer::set_global_parallelism(faer::Par::Seq);
+            Ok(())
+        },
+        |n| set_threads(n as usize),
+    );
     match threads.and_then(|()| execute(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
