@@ -70,6 +70,11 @@ impl SecondOrderSystem {
         self.nl.dofs()
     }
 
+    /// The nonlinear dofs as the subset the force laws evaluate on.
+    pub fn nonlinear_subset(&self) -> &DofSubset {
+        &self.nl
+    }
+
     /// Number of dofs.
     pub fn dofs(&self) -> usize {
         self.m.nrows()

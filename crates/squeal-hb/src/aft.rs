@@ -345,7 +345,7 @@ impl Aft {
 /// axis at a time. The last axis is contiguous; for the others each block of `n` hyper-rows is
 /// transposed into `work` so that its lines become contiguous, transformed in one batched call and
 /// transposed back.
-fn fft_nd(
+pub(crate) fn fft_nd(
     buf: &mut [Complex64],
     work: &mut [Complex64],
     scratch: &mut [Complex64],

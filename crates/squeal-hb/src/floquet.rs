@@ -42,6 +42,7 @@ use std::collections::HashMap;
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
+use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use squeal_core::harmonics::{harmonic_count, harmonic_set, Coefficients};
@@ -202,6 +203,7 @@ fn sample_torus<'a>(
     c: &'a Coefficients,
     omega: &'a [f64],
     n_tau: usize,
+    dofs: &'a [usize],
 ) -> impl Iterator<Item = (Vec<f64>, Vec<f64>, Vec<f64>)> + 'a {
     let p = omega.len();
     (0..n_tau.pow(p as u32)).map(move |idx| {
@@ -213,9 +215,34 @@ fn sample_torus<'a>(
                 2.0 * std::f64::consts::PI * m as f64 / n_tau as f64
             })
             .collect();
-        let (u, v) = c.state_at(&tau, omega);
+        let (u, v) = c.state_on(dofs, &tau, omega);
         (tau, u, v)
     })
+}
+
+/// The Fourier coefficients (1/N) Σ_τ x(τ) e^{−i j·τ} at each difference `j`
+/// of `samples` on the `grid`ᵖ hyper-time grid in [`sample_torus`] order (the
+/// first phase fastest), by one p-dimensional FFT: the same sums as the
+/// direct ones, in O(N log N) instead of O(N) per difference.
+fn grid_coefficients(samples: &mut [Complex64], grid: usize, diffs: &[Vec<i64>]) -> Vec<c64> {
+    let mut planner = rustfft::FftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(grid);
+    let mut work = vec![Complex64::new(0.0, 0.0); samples.len()];
+    let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+    crate::aft::fft_nd(samples, &mut work, &mut scratch, fft.as_ref(), grid);
+    let total = samples.len() as f64;
+    diffs
+        .iter()
+        .map(|j| {
+            let (mut index, mut stride) = (0usize, 1usize);
+            for &jd in j {
+                index += (jd.rem_euclid(grid as i64) as usize) * stride;
+                stride *= grid;
+            }
+            let x = samples[index] / total;
+            c64::new(x.re, x.im)
+        })
+        .collect()
 }
 
 /// Floquet exponents of the steady state with coefficients `c` (every dof)
@@ -256,12 +283,22 @@ pub fn hill_modal(
         _ => 8,
     };
     let count = n_mean.pow(omega.len() as u32) as f64;
-    let mut kbar = Mat::<f64>::zeros(n, n);
-    let (mut f, mut kt) = (vec![0.0; n], Mat::<f64>::zeros(n, n));
+    // The tangents on the nonlinear dofs only (they vanish elsewhere).
+    let sub = sys.nonlinear_subset();
+    let (dofs, q) = (sub.dofs(), sub.len());
+    let mut kbar_nl = Mat::<f64>::zeros(q, q);
+    let (mut f, mut kt) = (vec![0.0; q], Mat::<f64>::zeros(q, q));
     let mut ws = sys.fnl.workspace();
-    for (_, u, v) in sample_torus(c, omega, n_mean) {
-        sys.fnl.tangent(&u, &v, &mut f, &mut kt, None, &mut ws);
-        kbar += &kt;
+    for (_, u, v) in sample_torus(c, omega, n_mean, dofs) {
+        sys.fnl
+            .tangent_subset(sub, &u, &v, &mut f, &mut kt, None, &mut ws);
+        kbar_nl += &kt;
+    }
+    let mut kbar = Mat::<f64>::zeros(n, n);
+    for a in 0..q {
+        for b in 0..q {
+            kbar[(dofs[a], dofs[b])] = kbar_nl[(a, b)];
+        }
     }
     let ks = Mat::from_fn(n, n, |a, b| {
         sys.k[(a, b)] + 0.5 * (kbar[(a, b)] + kbar[(b, a)]) / count
@@ -385,14 +422,12 @@ fn hill_in_basis_untimed(
         }
     }
     let grid = tangent_grid(p, h);
-    let total = grid.pow(p as u32) as f64;
     // Fourier coefficients of the tangents on the nonlinear dofs at the
-    // differences j.
-    let dofs = sys.nonlinear_dofs().to_vec();
+    // differences j, from the tangents on those dofs only.
+    let sub = sys.nonlinear_subset();
+    let dofs = sub.dofs().to_vec();
     let q = dofs.len();
-    let mut kh = vec![Mat::<c64>::zeros(q, q); diffs.len()];
-    let mut ch = vec![Mat::<c64>::zeros(q, q); diffs.len()];
-    // The tangents are non-zero only between dofs of one element: accumulate
+    // The tangents are non-zero only between dofs of one element: transform
     // those pairs (as positions in `dofs`), not all q² (q = every dof of a
     // model whose dofs all carry contacts).
     let position = |d: usize| dofs.iter().position(|&x| x == d);
@@ -402,17 +437,38 @@ fn hill_in_basis_untimed(
         .into_iter()
         .filter_map(|(r, c)| Some((position(r)?, position(c)?)))
         .collect();
-    let (mut f, mut kt, mut ct) = (vec![0.0; n], Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
+    let with_velocity = sys.fnl.uses_velocity();
+    let samples = grid.pow(p as u32);
+    let zero = Complex64::new(0.0, 0.0);
+    let mut k_samples = vec![vec![zero; samples]; pairs.len()];
+    let mut c_samples = vec![vec![zero; if with_velocity { samples } else { 0 }]; pairs.len()];
+    let (mut f, mut kt, mut ct) = (vec![0.0; q], Mat::<f64>::zeros(q, q), Mat::<f64>::zeros(q, q));
     let mut ws = sys.fnl.workspace();
-    for (tau, u, v) in sample_torus(c, omega, grid) {
-        sys.fnl.tangent(&u, &v, &mut f, &mut kt, Some(&mut ct), &mut ws);
-        for (ji, j) in diffs.iter().enumerate() {
-            let phase: f64 = j.iter().zip(&tau).map(|(&a, t)| a as f64 * t).sum();
-            let e = c64::new(phase.cos(), -phase.sin()) / total;
-            for &(a, b) in &pairs {
-                let (da, db) = (dofs[a], dofs[b]);
-                kh[ji][(a, b)] += e * kt[(da, db)];
-                ch[ji][(a, b)] += e * ct[(da, db)];
+    for (idx, (_, u, v)) in sample_torus(c, omega, grid, &dofs).enumerate() {
+        sys.fnl
+            .tangent_subset(sub, &u, &v, &mut f, &mut kt, Some(&mut ct), &mut ws);
+        for (pi, &(a, b)) in pairs.iter().enumerate() {
+            k_samples[pi][idx] = Complex64::new(kt[(a, b)], 0.0);
+            if with_velocity {
+                c_samples[pi][idx] = Complex64::new(ct[(a, b)], 0.0);
+            }
+        }
+    }
+    let mut kh = vec![Mat::<c64>::zeros(q, q); diffs.len()];
+    let mut ch = vec![Mat::<c64>::zeros(q, q); diffs.len()];
+    for (pi, &(a, b)) in pairs.iter().enumerate() {
+        for (ji, x) in grid_coefficients(&mut k_samples[pi], grid, &diffs)
+            .into_iter()
+            .enumerate()
+        {
+            kh[ji][(a, b)] = x;
+        }
+        if with_velocity {
+            for (ji, x) in grid_coefficients(&mut c_samples[pi], grid, &diffs)
+                .into_iter()
+                .enumerate()
+            {
+                ch[ji][(a, b)] = x;
             }
         }
     }
@@ -752,4 +808,42 @@ pub fn monodromy(
         .map(|m| c64::new(m.norm().ln() / period, m.arg() / period))
         .collect();
     Ok(verdict(s, &[omega]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The FFT coefficients of grid samples equal the direct sums
+    /// (1/N) Σ x(τ) e^{−i j·τ} over the grid of `sample_torus`, for a cycle
+    /// and a torus, at positive, negative and zero differences.
+    #[test]
+    fn grid_coefficients_are_the_direct_sums() {
+        for (p, grid) in [(1usize, 64usize), (2, 16)] {
+            let n = grid.pow(p as u32);
+            let x: Vec<f64> = (0..n).map(|i| ((i * 7919) % 113) as f64 / 113.0 - 0.4).collect();
+            let diffs: Vec<Vec<i64>> = match p {
+                1 => vec![vec![0], vec![1], vec![-3], vec![7]],
+                _ => vec![vec![0, 0], vec![1, -2], vec![-3, 4], vec![5, 0], vec![0, -6]],
+            };
+            let mut samples: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+            let fast = grid_coefficients(&mut samples, grid, &diffs);
+            for (j, got) in diffs.iter().zip(&fast) {
+                let mut direct = c64::new(0.0, 0.0);
+                for (idx, &v) in x.iter().enumerate() {
+                    let (mut rest, mut phase) = (idx, 0.0);
+                    for &jd in j {
+                        let m = rest % grid;
+                        rest /= grid;
+                        phase += jd as f64 * 2.0 * std::f64::consts::PI * m as f64 / grid as f64;
+                    }
+                    direct += c64::new(phase.cos(), -phase.sin()) * (v / n as f64);
+                }
+                assert!(
+                    (direct - got).norm() < 1e-14,
+                    "p = {p}, j = {j:?}: {got} vs {direct}"
+                );
+            }
+        }
+    }
 }

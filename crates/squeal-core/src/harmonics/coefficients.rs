@@ -78,15 +78,21 @@ impl Coefficients {
     /// u = Σ_k a_k cos k·τ + b_k sin k·τ, u̇ by ∂/∂t = Σⱼ ωⱼ ∂/∂τⱼ.
     /// At τ = 0 this is the state at t = 0.
     pub fn state_at(&self, tau: &[f64], omega: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let n = self.dofs();
+        let all: Vec<usize> = (0..self.dofs()).collect();
+        self.state_on(&all, tau, omega)
+    }
+
+    /// [`Self::state_at`] on the dofs `dofs` only (in their order).
+    pub fn state_on(&self, dofs: &[usize], tau: &[f64], omega: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let n = dofs.len();
         let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
         for (r, k) in self.k.iter().enumerate() {
             let phase: f64 = k.iter().zip(tau).map(|(&kj, t)| kj as f64 * t).sum();
             let rate: f64 = k.iter().zip(omega).map(|(&kj, w)| kj as f64 * w).sum();
             let (sn, cs) = phase.sin_cos();
-            for d in 0..n {
-                u[d] += self.cos[r][d] * cs + self.sin[r][d] * sn;
-                v[d] += rate * (-self.cos[r][d] * sn + self.sin[r][d] * cs);
+            for (x, &d) in dofs.iter().enumerate() {
+                u[x] += self.cos[r][d] * cs + self.sin[r][d] * sn;
+                v[x] += rate * (-self.cos[r][d] * sn + self.sin[r][d] * cs);
             }
         }
         (u, v)
