@@ -174,6 +174,10 @@ impl ForceElement for ContactElement {
             gap: self.gap,
         })
     }
+
+    fn gap_law(&self, delta: f64) -> Option<(f64, f64)> {
+        Some(self.law.force_and_stiffness(delta))
+    }
 }
 
 #[cfg(test)]

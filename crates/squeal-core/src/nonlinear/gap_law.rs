@@ -50,6 +50,9 @@ impl GapLaw {
 
     /// f(δ) and df/dδ of `e` (the element this law was made of).
     pub fn eval(&self, e: &dyn ForceElement, delta: f64) -> (f64, f64) {
+        if let Some(law) = e.gap_law(delta) {
+            return law;
+        }
         let m = self.dofs.len();
         let eval = |u: &mut [f64], v: &[f64], f: &mut [f64], dfdu: &mut [f64], dfdv: &mut [f64]| {
             for (ui, d) in u.iter_mut().zip(&self.dir) {
@@ -84,8 +87,26 @@ mod tests {
     use super::*;
     use crate::nonlinear::contact::{Contact, ContactElement};
 
-    /// f(δ) through the element equals the contact law of eq. (2), and δ is
-    /// the element's penetration.
+    /// A contact seen only through its local forces and tangents: the
+    /// generic path of [`GapLaw::eval`].
+    #[derive(Debug)]
+    struct Generic<'a>(&'a ContactElement);
+
+    impl ForceElement for Generic<'_> {
+        fn dofs(&self) -> &[usize] {
+            self.0.dofs()
+        }
+        fn force(&self, u: &[f64], v: &[f64], f: &mut [f64]) {
+            self.0.force(u, v, f)
+        }
+        fn tangent(&self, u: &[f64], v: &[f64], f: &mut [f64], dfdu: &mut [f64], dfdv: &mut [f64]) {
+            self.0.tangent(u, v, f, dfdu, dfdv)
+        }
+    }
+
+    /// f(δ) of the contact's own law (eq. (2)) equals the law recovered
+    /// from its local forces and tangents, and δ is the element's
+    /// penetration.
     #[test]
     fn the_law_is_the_contact_law() {
         let c = Contact {
@@ -105,7 +126,7 @@ mod tests {
         assert!((delta - (4e-5 + 2e-5 - 1e-5)).abs() < 1e-18);
         for d in [-1e-5, 0.0, 2e-6, 5e-5] {
             let (f, k) = law.eval(&e, d);
-            let (fe, ke) = e.law.force_and_stiffness(d);
+            let (fe, ke) = law.eval(&Generic(&e), d);
             assert!(
                 (f - fe).abs() <= 1e-12 * fe.abs() && (k - ke).abs() <= 1e-12 * ke.abs(),
                 "δ = {d}"

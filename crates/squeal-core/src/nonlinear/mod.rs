@@ -51,6 +51,13 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     fn scalar_gap(&self) -> Option<ScalarGap> {
         None
     }
+
+    /// f(δ) and df/dδ of a scalar-gap element directly from its gap, when
+    /// it can give them without its local forces (`None`: the gap solvers
+    /// go through [`Self::tangent`]).
+    fn gap_law(&self, _delta: f64) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// The assembled nonlinear force of a model: a list of elements on `n` dofs.
