@@ -20,7 +20,7 @@ pub enum PartArg {
     B3,
     /// squeal's Runge–Kutta against scipy on the two-mode model.
     B4,
-    /// Scaling on generated pad chains (about 15 minutes).
+    /// Scaling on generated pad chains (about 11 minutes).
     B5,
 }
 
