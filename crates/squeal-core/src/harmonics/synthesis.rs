@@ -15,6 +15,11 @@ use std::f64::consts::PI;
 fn row_frequencies(k: &[Vec<i32>], cos: &[f64], sin: &[f64], omega: &[f64]) -> Vec<f64> {
     assert_eq!(k.len(), cos.len(), "one cosine coefficient per harmonic row");
     assert_eq!(k.len(), sin.len(), "one sine coefficient per harmonic row");
+    rates(k, omega)
+}
+
+/// k_r·ω of each harmonic row.
+fn rates(k: &[Vec<i32>], omega: &[f64]) -> Vec<f64> {
     k.iter()
         .map(|row| {
             assert_eq!(
@@ -93,7 +98,7 @@ pub fn synthesize_many(
 ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     assert_eq!(cos.len(), sin.len(), "one sine list per cosine list");
     let nr = k.len();
-    let w = row_frequencies(k, &vec![0.0; nr], &vec![0.0; nr], omega);
+    let w = rates(k, omega);
     for (c, s) in cos.iter().zip(sin) {
         assert_eq!(c.len(), nr, "one cosine coefficient per harmonic row");
         assert_eq!(s.len(), nr, "one sine coefficient per harmonic row");

@@ -238,8 +238,6 @@ impl GapNewton {
             let pred = at(law, &|d| s.u[d] + h * s.v[d] + 0.5 * h * h * s.a[d]);
             self.delta[e] = ck * pred + af * au - gap;
         }
-        // δ + gap = a·u is the displacement level the rounding floor refers to.
-        let gaps: Vec<f64> = self.laws.iter().map(|l| l.gap).collect();
         let mut converged = false;
         for _ in 0..opt.max_newton {
             self.evaluate(sys);
@@ -264,7 +262,11 @@ impl GapNewton {
                 self.delta[e] -= self.phi[e];
             }
             let moved = max_abs((0..nc).map(|e| self.delta[e] - start[e]));
-            if dnorm <= (opt.tol * moved).max(rounding_floor(&gaps, &self.delta)) {
+            if dnorm
+                <= (opt.tol * moved).max(rounding_floor(
+                    self.laws.iter().zip(&self.delta).map(|(l, d)| l.gap + d),
+                ))
+            {
                 converged = true;
                 break;
             }
@@ -399,8 +401,11 @@ impl DofNewton {
                 xc[r] -= dx[r];
             }
             let step_norm = max_abs(dofs.iter().zip(&xc).map(|(&g, &x)| x - s.u[g]));
-            let origin: Vec<f64> = dofs.iter().map(|&g| s.origin[g]).collect();
-            if dnorm <= (opt.tol * step_norm).max(rounding_floor(&origin, &xc)) {
+            if dnorm
+                <= (opt.tol * step_norm).max(rounding_floor(
+                    dofs.iter().zip(&xc).map(|(&g, x)| s.origin[g] + x),
+                ))
+            {
                 converged = true;
                 break;
             }

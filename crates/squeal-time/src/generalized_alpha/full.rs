@@ -118,7 +118,10 @@ impl FullNewton {
                 x[i] += dx[i];
             }
             let step_norm = max_abs((0..n).map(|i| x[i] - s.u[i]));
-            if dnorm <= (opt.tol * step_norm).max(rounding_floor(s.origin, &x)) {
+            if dnorm
+                <= (opt.tol * step_norm)
+                    .max(rounding_floor(s.origin.iter().zip(x.iter()).map(|(o, x)| o + x)))
+            {
                 return Ok(x);
             }
             // A slow modified-Newton contraction: refresh the tangent next time.

@@ -267,7 +267,7 @@ fn max_abs(x: impl IntoIterator<Item = f64>) -> f64 {
 }
 
 /// Rounding floor of a Newton update: the level of the last bits of the
-/// displacements `x` (deviations from `origin`).
-fn rounding_floor(origin: &[f64], x: &[f64]) -> f64 {
-    8.0 * f64::EPSILON * max_abs(origin.iter().zip(x).map(|(o, x)| o + x))
+/// absolute displacements `levels` (origin + deviation, or gap + δ).
+fn rounding_floor(levels: impl IntoIterator<Item = f64>) -> f64 {
+    8.0 * f64::EPSILON * max_abs(levels)
 }
