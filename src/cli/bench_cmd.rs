@@ -22,9 +22,9 @@ pub enum PartArg {
     B4,
     /// Scaling on generated pad chains (about 11 minutes).
     B5,
-    /// The sparse CEA of the unreduced coarse brake (10 941 dofs) over 21 μ, and
-    /// dense against sparse on the reduced brake; not in the default set (a CEA
-    /// evaluation of the large model takes about 20 s).
+    /// The sparse CEA of the brake grown to 10 000 dofs over 21 μ, one CEA of
+    /// the unreduced coarse brake (10 941 dofs), and dense against sparse on
+    /// the reduced brake; not in the default set (about 2 minutes).
     B6,
 }
 

@@ -14,6 +14,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod assignment;
+pub mod bordered_lu;
 pub mod cea;
 pub mod eigenpair;
 pub mod generated;

@@ -45,10 +45,11 @@
 //! pair is verified on the *quadratic* problem through the relative residual
 //! `‖(λ²M + λD + K) x‖₂ / (|λ|²‖M‖₁ + |λ|‖D‖₁ + ‖K‖₁)`.
 
+use crate::bordered_lu::BorderedLu;
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::Lu;
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
-use faer::{c64, ColMut, Mat, MatRef, Side};
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par, Side};
 use std::time::{Duration, Instant};
 
 /// relative residual below which an eigenpair counts as converged
@@ -299,22 +300,6 @@ fn spmv_acc(a: SparseColMatRef<'_, usize, f64>, alpha: c64, x: &[c64], y: &mut [
     }
 }
 
-fn cdot(a: &[c64], b: &[c64]) -> c64 {
-    // ⟨a, b⟩ = Σ conj(a_i) b_i, with real arithmetic for vectorisation
-    let (mut re, mut im) = (0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        re += x.re * y.re + x.im * y.im;
-        im += x.re * y.im - x.im * y.re;
-    }
-    c64::new(re, im)
-}
-
-fn caxpy(alpha: c64, x: &[c64], y: &mut [c64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
-    }
-}
-
 fn norm2(a: &[c64]) -> f64 {
     a.iter().map(|z| z.re * z.re + z.im * z.im).sum::<f64>().sqrt()
 }
@@ -326,7 +311,7 @@ struct ShiftInvert<'a> {
     d: SparseColMatRef<'a, usize, f64>,
     sigma: c64,
     gamma: f64,
-    lu: Lu<usize, c64>,
+    lu: BorderedLu<c64>,
 }
 
 impl<'a> ShiftInvert<'a> {
@@ -348,9 +333,8 @@ impl<'a> ShiftInvert<'a> {
         let p = SparseColMat::<usize, c64>::try_new_from_triplets(n, n, &trip)
             .map_err(|e| QuadraticEigenError::Factorization(format!("assembly: {e:?}")))?;
         drop(trip);
-        let lu = p
-            .sp_lu()
-            .map_err(|e| QuadraticEigenError::Factorization(format!("{e}")))?;
+        let lu =
+            BorderedLu::new(p.as_ref()).map_err(|e| QuadraticEigenError::Factorization(e.to_string()))?;
         Ok(Self {
             m,
             d,
@@ -372,7 +356,7 @@ impl<'a> ShiftInvert<'a> {
         x.fill(c64::new(0.0, 0.0));
         spmv_acc(self.m, c64::new(-1.0, 0.0), y, x);
         spmv_acc(self.d, c64::new(-1.0, 0.0), a, x);
-        self.lu.solve_in_place(ColMut::from_slice_mut(x));
+        self.lu.solve_in_place(x);
         // y = (a + σ x) / γ
         let inv_gamma = 1.0 / self.gamma;
         for i in 0..n {
@@ -444,13 +428,24 @@ impl Arnoldi {
             let t1 = Instant::now();
             self.apply_time += t1 - t0;
             let norm_in = norm2(&w);
-            // modified Gram–Schmidt, then a second (re-orthogonalisation) sweep
+            // classical Gram–Schmidt twice (CGS2: as stable as MGS with
+            // re-orthogonalization, in matrix–vector products)
+            let basis = self.v.as_ref().subcols(0, j + 1);
+            let mut c = Mat::<c64>::zeros(j + 1, 1);
             for _pass in 0..2 {
+                let wm = MatRef::from_column_major_slice(&w, nn, 1);
+                matmul(
+                    c.as_mut(),
+                    Accum::Replace,
+                    basis.adjoint(),
+                    wm,
+                    c64::new(1.0, 0.0),
+                    Par::Seq,
+                );
+                let wm = MatMut::from_column_major_slice_mut(&mut w, nn, 1);
+                matmul(wm, Accum::Add, basis, c.as_ref(), c64::new(-1.0, 0.0), Par::Seq);
                 for i in 0..=j {
-                    let vi = self.v.col_as_slice(i);
-                    let c = cdot(vi, &w);
-                    caxpy(-c, vi, &mut w);
-                    self.h[(i, j)] += c;
+                    self.h[(i, j)] += c[(i, 0)];
                 }
             }
             let beta = norm2(&w);
@@ -875,7 +870,7 @@ mod tests {
         eprintln!("  assemble P(σ) + sparse LU (symbolic + numeric): {t_fact:.2?}");
         eprintln!("  one application of (A−σI)⁻¹: {t_apply:.1?}");
         eprintln!(
-            "  Arnoldi {} steps + Ritz + residuals: {t_kry:.2?} (solves {:.2?}, MGS {:.2?})",
+            "  Arnoldi {} steps + Ritz + residuals: {t_kry:.2?} (solves {:.2?}, Gram–Schmidt {:.2?})",
             info.dim, info.apply_time, info.orth_time
         );
         eprintln!(

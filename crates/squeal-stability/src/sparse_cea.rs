@@ -10,9 +10,10 @@
 //! raised until the discs |s − σ_j| ≤ r_j (r_j: the distance of the farthest one
 //! returned) cover that rectangle.
 
-use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{c64, Col, Mat};
+use faer::{c64, Mat};
+
+use crate::bordered_lu::BorderedLu;
 
 use crate::cea::{CeaError, ComplexMode, Spectrum};
 use crate::quadratic_eigen::eigenvalues_near;
@@ -39,7 +40,7 @@ impl BandOptions {
     pub fn new(fmax_hz: f64) -> Self {
         BandOptions {
             fmax_hz,
-            shifts: 4,
+            shifts: 2,
             strip: 0.05,
         }
     }
@@ -142,10 +143,10 @@ impl Stiffness for SparseModel {
 
     fn solve(&self, sub: &DofSubset, j: &Mat<f64>, shift: f64, b: &[f64]) -> Option<Vec<f64>> {
         let a = self.with_tangent(sub, j, shift).ok()?;
-        let lu = a.sp_lu().ok()?;
-        let x = lu.solve(Col::from_fn(b.len(), |i| b[i]));
-        let finite = x.iter().all(|v| v.is_finite());
-        finite.then(|| x.iter().copied().collect())
+        let lu = BorderedLu::new(a.as_ref()).ok()?;
+        let mut x = b.to_vec();
+        lu.solve_in_place(&mut x);
+        x.iter().all(|v| v.is_finite()).then_some(x)
     }
 
     fn diagonal_scale(&self) -> f64 {

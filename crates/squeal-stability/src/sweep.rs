@@ -1,7 +1,7 @@
 //! The CEA sweep over the friction coefficient: at each μ the static
 //! equilibrium (eq. 4, warm-started from the previous μ), the complex modes
-//! (eqs. 6–8), mode tracking with adaptive sub-steps, and Hopf points refined by
-//! bisection on the tracked real part.
+//! (eqs. 6–8), mode tracking with adaptive sub-steps, and Hopf points refined on
+//! the tracked real part (the ITP method, bracketed like bisection).
 
 use faer::c64;
 use serde::{Deserialize, Serialize};
@@ -377,10 +377,14 @@ pub fn sweep(
     })
 }
 
-/// Bisection on μ for the crossing of branch `b` between `lo` and `hi`, where
-/// every branch's mode is known at both ends. At each midpoint all modes are
-/// matched against the straight line between their end values, so the branch
-/// keeps its identity even through a coalescence.
+/// The crossing of branch `b` between `lo` and `hi`, where every branch's mode
+/// is known at both ends, by the ITP method (interpolate, truncate, project:
+/// I. F. D. Oliveira and R. H. C. Takahashi, ACM Trans. Math. Softw. 47 (1),
+/// 2020) on g(μ) = Re s − 10⁻⁹|s|, the quantity whose sign [`unstable`] reads:
+/// superlinear on a smooth g, and never more than one CEA beyond bisection's
+/// count. At each new μ all modes are matched against the straight line between
+/// their end values, so the branch keeps its identity even through a
+/// coalescence.
 fn refine(
     an: &mut Analyzer,
     b: usize,
@@ -393,9 +397,36 @@ fn refine(
     let (mut mu_lo, mut m_lo) = lo;
     let (mut mu_hi, mut m_hi) = hi;
     let mut u = u.to_vec();
+    let g = |m: &Option<ComplexMode>| m.as_ref().map(|m| m.s.re - 1e-9 * m.s.norm());
+    let (mut g_lo, mut g_hi) = (g(&m_lo[b]), g(&m_hi[b]));
+    let eps = 0.5 * opt.hopf_tol;
+    let kappa = 0.2 / (mu_hi - mu_lo);
+    let budget = ((mu_hi - mu_lo) / (2.0 * eps)).log2().ceil().max(0.0) as i32 + 1;
+    let mut step = 0;
     while mu_hi - mu_lo > opt.hopf_tol {
-        let mid = 0.5 * (mu_lo + mu_hi);
-        let t = (mid - mu_lo) / (mu_hi - mu_lo);
+        let width = mu_hi - mu_lo;
+        let half = 0.5 * (mu_lo + mu_hi);
+        let mid = match (g_lo, g_hi) {
+            (Some(a), Some(c)) if a != c && (a - c).is_finite() => {
+                let falsi = mu_lo + width * a / (a - c);
+                let delta = kappa * width * width;
+                let toward = (half - falsi).signum();
+                let truncated = if delta <= (half - falsi).abs() {
+                    falsi + toward * delta
+                } else {
+                    half
+                };
+                let radius = eps * 2f64.powi(budget - step) - 0.5 * width;
+                if (truncated - half).abs() <= radius {
+                    truncated
+                } else {
+                    half - toward * radius
+                }
+            }
+            _ => half,
+        };
+        step += 1;
+        let t = (mid - mu_lo) / width;
         let (st, sp) = an.at(mid, Some(&u))?;
         u = st.u;
         // Branches known on the lo side take part in the matching.
@@ -422,12 +453,15 @@ fn refine(
             Crossing::Onset => is_unstable,
             Crossing::Restabilization => !is_unstable,
         };
+        let g_mid = g(&m_mid[b]);
         if past {
             mu_hi = mid;
             m_hi = m_mid;
+            g_hi = g_mid;
         } else {
             mu_lo = mid;
             m_lo = m_mid;
+            g_lo = g_mid;
         }
     }
     let s = m_hi[b]

@@ -11,8 +11,9 @@
 //!   on the two-mode model, same tolerances and interval
 //!   (`tests/python/scipy_integrate.py`, which runs the `squeal` binary);
 //! - B5: scaling on generated pad chains ([`scaling`]);
-//! - B6: the sparse CEA of the unreduced brake over 21 μ, and the reduced
-//!   brake's Hopf points by the dense and the sparse CEA ([`sparse_cea`]);
+//! - B6: the sparse CEA of the brake grown to 10 000 dofs over 21 μ, one CEA
+//!   of the unreduced brake, and the reduced brake's Hopf points by the dense
+//!   and the sparse CEA ([`sparse_cea`]);
 //! - the compute limit: the machine's dense-LU rate, the time one
 //!   factorization of B1's Jacobian takes at that rate, and the LU on one and
 //!   two threads by size ([`limit`]);
@@ -422,6 +423,9 @@ pub fn table(f: &BenchFile) -> String {
     }
     if let Some(sc) = &f.b5_scaling {
         t += &scaling::table(sc);
+    }
+    if let Some(b6) = &f.b6_sparse_cea {
+        t += &sparse_cea::table(b6);
     }
     if let Some(lu) = &f.dense_lu {
         t += &lu.table_row();

@@ -1,16 +1,25 @@
-//! B6: the CEA of a large model. The built-in brake on a coarser mesh without
-//! its Craig–Bampton reduction (`squeal_fe::brake::unreduced`: every free FE
-//! dof of pad and disc, about 11 000) swept over 21 μ by the sparse CEA; the
-//! reduced brake (158 dofs) and the reduced brake grown to 600 dofs by
-//! generated modes above its band (`squeal_fe::brake::with_extra_modes`)
-//! swept by the dense and by the sparse CEA over the same band, whose Hopf
-//! points must agree.
+//! B6: the CEA of a large model.
+//!
+//! - The reduced brake grown to 10 000 dofs by generated Craig–Bampton modes
+//!   above its band (`squeal_fe::brake::with_extra_modes`), swept over 21 μ by
+//!   the sparse CEA (target: under a minute), beside the dense path's cost at
+//!   the measured LU rate;
+//! - one CEA of the built-in brake on a coarser mesh without its reduction
+//!   (`squeal_fe::brake::unreduced`: every free FE dof of pad and disc, about
+//!   11 000);
+//! - the reduced brake (158 dofs) and the brake grown to 600 dofs swept by the
+//!   dense and by the sparse CEA over the same band, whose Hopf points must
+//!   agree.
 
 use std::time::Instant;
 
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{c64, Col};
 use serde::{Deserialize, Serialize};
 use squeal_core::model::Model;
-use squeal_stability::sparse_cea::BandOptions;
+use squeal_stability::bordered_lu::BorderedLu;
+use squeal_stability::sparse_cea::{BandOptions, SparseModel};
 use squeal_stability::sweep::CeaSolver;
 use squeal_stability::{sweep, SweepOptions, SweepResult};
 
@@ -26,6 +35,17 @@ pub const COARSE_MESH: [&str; 3] = [
     "mesh.pad_thickness=1",
     "mesh.disc_angular_coarsening=1.5",
 ];
+
+/// The size of B6's large reduced model.
+pub const LARGE_DOFS: usize = 10_000;
+
+/// The size at which B6 times faer's sparse LU against the bordered LU (the
+/// plain LU of a grown brake fills in completely: at 10 000 dofs it would take
+/// minutes).
+pub const LU_DOFS: usize = 2000;
+
+/// The target of the large model's sweep \[s\].
+pub const TARGET_S: f64 = 60.0;
 
 /// The μ grid of B6: 21 values.
 pub fn grid() -> Vec<f64> {
@@ -50,13 +70,30 @@ pub struct CeaRun {
     pub hopf: Vec<(f64, f64)>,
 }
 
+/// One factorization of P(σ) = σ²M + σD + K by faer's sparse LU and by the
+/// bordered LU that replaces it, and the solves' agreement.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LuComparison {
+    pub dofs: usize,
+    /// Rows and columns in the bordered LU's dense border.
+    pub border: usize,
+    pub sparse_lu_s: f64,
+    pub bordered_lu_s: f64,
+    /// ‖x_bordered − x_sparse‖ / ‖x_sparse‖ for one right-hand side.
+    pub solution_difference: f64,
+}
+
 /// B6.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SparseCeaBench {
     pub fmax_hz: f64,
     pub grid: Vec<f64>,
-    /// The unreduced coarse brake, sparse CEA.
+    /// The brake grown to [`LARGE_DOFS`], sparse CEA over the grid.
     pub large: CeaRun,
+    /// The unreduced coarse brake, one sparse CEA (at the grid's first μ).
+    pub unreduced: CeaRun,
+    /// The factorization of P(σ) of the brake grown to [`LU_DOFS`].
+    pub lu: LuComparison,
     /// Dense against sparse on the reduced brake and on the brake grown to 600 dofs.
     pub pairs: Vec<DenseSparse>,
     /// The dense first-order eigenproblem of the large model at the measured
@@ -77,10 +114,10 @@ pub struct DenseSparse {
     pub hopf_frequency_difference: Option<f64>,
 }
 
-fn run(model: &Model, solver: CeaSolver, name: &str) -> Result<CeaRun, BenchError> {
+fn run(model: &Model, solver: CeaSolver, grid: Vec<f64>, name: &str) -> Result<CeaRun, BenchError> {
     let opt = SweepOptions {
         solver: solver.clone(),
-        ..SweepOptions::new(grid())
+        ..SweepOptions::new(grid)
     };
     let t0 = Instant::now();
     let r: SweepResult = sweep(model, &opt, &mut |_, _| {}).map_err(|e| BenchError::Part {
@@ -108,8 +145,8 @@ fn run(model: &Model, solver: CeaSolver, name: &str) -> Result<CeaRun, BenchErro
 }
 
 fn pair(model: &Model, band: &CeaSolver) -> Result<DenseSparse, BenchError> {
-    let dense = run(model, CeaSolver::Dense, "dense")?;
-    let sparse = run(model, band.clone(), "sparse")?;
+    let dense = run(model, CeaSolver::Dense, grid(), "dense")?;
+    let sparse = run(model, band.clone(), grid(), "sparse")?;
     let same = dense.hopf.len() == sparse.hopf.len();
     let worst = |f: &dyn Fn(&HopfAt, &HopfAt) -> f64| {
         same.then(|| {
@@ -138,14 +175,25 @@ pub fn run_b6(
     progress: &mut dyn FnMut(&str),
 ) -> Result<SparseCeaBench, BenchError> {
     let band = CeaSolver::Sparse(BandOptions::new(FMAX_HZ));
-    let model = squeal_fe::brake::unreduced(coarse);
+    let model = squeal_fe::brake::with_extra_modes(build, LARGE_DOFS);
     progress(&format!(
-        "B6: the unreduced coarse brake, {} dofs, sparse CEA over {} μ",
+        "B6: the brake grown to {} dofs, sparse CEA over {} μ",
         model.dofs(),
         grid().len()
     ));
-    let large = run(&model, band.clone(), "large, sparse")?;
+    let large = run(&model, band.clone(), grid(), "large, sparse")?;
     drop(model);
+    let model = squeal_fe::brake::unreduced(coarse);
+    progress(&format!(
+        "B6: the unreduced coarse brake, {} dofs, one sparse CEA",
+        model.dofs()
+    ));
+    let unreduced = run(&model, band.clone(), grid()[..1].to_vec(), "unreduced, sparse")?;
+    drop(model);
+    progress(&format!(
+        "B6: one LU of σ²M + σD + K at {LU_DOFS} dofs, sparse and bordered"
+    ));
+    let lu = compare_lu(&squeal_fe::brake::with_extra_modes(build, LU_DOFS))?;
     let mut pairs = Vec::new();
     for dofs in [build.model.dofs(), 600] {
         progress(&format!(
@@ -161,6 +209,81 @@ pub fn run_b6(
         grid: grid(),
         large_dense_estimate_s: 25.0 * n * n * n / lu_rate * large.evaluations as f64,
         large,
+        unreduced,
+        lu,
         pairs,
     })
+}
+
+/// Times one factorization of P(σ) at σ = i·2π·f_max/2 both ways.
+fn compare_lu(model: &Model) -> Result<LuComparison, BenchError> {
+    let fail = |message: String| BenchError::Part { name: "B6", message };
+    let sm = SparseModel::new(model).map_err(|e| fail(e.to_string()))?;
+    let sigma = c64::new(0.0, std::f64::consts::PI * FMAX_HZ);
+    let mut t = Vec::new();
+    for (a, f) in [
+        (&sm.mass, sigma * sigma),
+        (&sm.damping, sigma),
+        (&sm.stiffness, c64::new(1.0, 0.0)),
+    ] {
+        t.extend(a.triplet_iter().map(|e| Triplet::new(e.row, e.col, f * *e.val)));
+    }
+    let n = sm.dofs();
+    let p =
+        SparseColMat::<usize, c64>::try_new_from_triplets(n, n, &t).map_err(|e| fail(format!("{e:?}")))?;
+    let b = Col::<c64>::from_fn(n, |i| c64::new(1.0 + (i % 7) as f64, -((i % 3) as f64)));
+    let t0 = Instant::now();
+    let plain = p.sp_lu().map_err(|e| fail(e.to_string()))?;
+    let sparse_lu_s = t0.elapsed().as_secs_f64();
+    let x_plain = plain.solve(&b);
+    let t0 = Instant::now();
+    let bordered = BorderedLu::new(p.as_ref()).map_err(|e| fail(e.to_string()))?;
+    let bordered_lu_s = t0.elapsed().as_secs_f64();
+    let mut x = b.iter().copied().collect::<Vec<_>>();
+    bordered.solve_in_place(&mut x);
+    let diff = Col::<c64>::from_fn(n, |i| x[i] - x_plain[i]);
+    Ok(LuComparison {
+        dofs: n,
+        border: bordered.border_len(),
+        sparse_lu_s,
+        bordered_lu_s,
+        solution_difference: diff.norm_l2() / x_plain.norm_l2(),
+    })
+}
+
+/// B6's rows of the bench table.
+pub fn table(b: &SparseCeaBench) -> String {
+    let l = &b.large;
+    let mut t = format!(
+        "| B6 sparse CEA, brake grown to {} dofs, {} μ, band 0–{} Hz | {:.1} s ({} CEAs, {:.2} s each; target < {TARGET_S} s: {}) | dense estimate / sparse = {:.0} |\n",
+        l.dofs,
+        b.grid.len(),
+        b.fmax_hz,
+        l.wall_time_s,
+        l.evaluations,
+        l.wall_per_evaluation_s,
+        if l.wall_time_s < TARGET_S { "met" } else { "not met" },
+        b.large_dense_estimate_s / l.wall_time_s,
+    );
+    let u = &b.unreduced;
+    t += &format!(
+        "| B6 one sparse CEA, unreduced coarse brake, {} dofs | {:.1} s, {} modes in the band | |\n",
+        u.dofs, u.wall_time_s, u.modes_in_band
+    );
+    let lu = &b.lu;
+    t += &format!(
+        "| B6 one LU of σ²M + σD + K, {} dofs (border {}) | sparse LU {:.2} s, bordered {:.3} s, solutions differ by {:.1e} | sparse / bordered = {:.0} |\n",
+        lu.dofs, lu.border, lu.sparse_lu_s, lu.bordered_lu_s, lu.solution_difference, lu.sparse_lu_s / lu.bordered_lu_s
+    );
+    for p in &b.pairs {
+        t += &format!(
+            "| B6 dense vs sparse, {} dofs | {:.1} s vs {:.1} s; Hopf μ differ by {} | dense / sparse = {:.2} |\n",
+            p.dense.dofs,
+            p.dense.wall_time_s,
+            p.sparse.wall_time_s,
+            p.hopf_difference.map_or("(different counts)".to_string(), |d| format!("{d:.1e}")),
+            p.dense.wall_time_s / p.sparse.wall_time_s,
+        );
+    }
+    t
 }
