@@ -12,6 +12,7 @@
 
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{c64, Mat};
+use rayon::prelude::*;
 
 use crate::bordered_lu::BorderedLu;
 
@@ -170,10 +171,14 @@ pub fn band_modes(
     let shifts = opt.shifts.max(2);
     let h = omega_max / shifts as f64;
     let need = ((0.5 * h).powi(2) + (opt.strip * omega_max).powi(2)).sqrt();
+    // The shifts are independent: one task each, merged in shift order.
+    let per_shift: Vec<Result<Eigenpairs, CeaError>> = (0..shifts)
+        .into_par_iter()
+        .map(|k| covering_modes(sm, &kt, c64::new(0.0, h * (k as f64 + 0.5)), need))
+        .collect();
     let mut found: Vec<(c64, Vec<c64>)> = Vec::new();
-    for k in 0..shifts {
-        let sigma = c64::new(0.0, h * (k as f64 + 0.5));
-        for (s, x) in covering_modes(sm, &kt, sigma, need)? {
+    for pairs in per_shift {
+        for (s, x) in pairs? {
             let duplicate = found.iter().any(|(f, _)| (f - s).norm() <= 1e-7 * s.norm());
             if s.im > 0.0 && s.im <= omega_max && !duplicate {
                 found.push((s, x));
@@ -188,13 +193,16 @@ pub fn band_modes(
     })
 }
 
+/// Eigenvalues with their shapes.
+type Eigenpairs = Vec<(c64, Vec<c64>)>;
+
 /// The eigenpairs nearest `sigma`, as many as it takes to reach distance `need`.
 fn covering_modes(
     sm: &SparseModel,
     kt: &SparseColMat<usize, f64>,
     sigma: c64,
     need: f64,
-) -> Result<Vec<(c64, Vec<c64>)>, CeaError> {
+) -> Result<Eigenpairs, CeaError> {
     let n = sm.dofs();
     let mut count = 12usize.min(2 * n);
     loop {
