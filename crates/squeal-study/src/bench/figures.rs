@@ -1,6 +1,7 @@
 //! The benchmark figures, written beside `bench.json` for the parts that ran:
 //! B3's cost per step on each Newton path and thread count, the dense LU on
-//! two threads over one by size, and B5's wall time against the unknowns.
+//! two threads over one by size, B5's wall time against the unknowns, and
+//! B6's time per CEA against the dofs on the dense and the sparse path.
 
 use std::path::{Path, PathBuf};
 
@@ -8,6 +9,7 @@ use squeal_time::generalized_alpha::NewtonSystem;
 
 use super::limit::LuThreads;
 use super::scaling::Scaling;
+use super::sparse_cea::SparseCeaBench;
 use super::time_step::TimeBench;
 use super::BenchFile;
 use crate::report::plot::{save, Color, Figure, LineStyle, Panel, Series};
@@ -27,6 +29,9 @@ pub fn write_figures(f: &BenchFile, dir: &Path) -> anyhow::Result<Vec<PathBuf>> 
     }
     if let Some(b5) = &f.b5_scaling {
         put(scaling_figure(b5), "b5_scaling")?;
+    }
+    if let Some(b6) = &f.b6_sparse_cea {
+        put(sparse_cea_figure(b6), "b6_sparse_cea")?;
     }
     Ok(out)
 }
@@ -120,6 +125,57 @@ pub fn scaling_figure(s: &Scaling) -> Figure {
     Figure::stacked(vec![panel], 800, 360)
 }
 
+/// B6: seconds per CEA against the dofs: the dense runs, the sparse runs, and
+/// the dense path's estimate for the large model.
+pub fn sparse_cea_figure(b: &SparseCeaBench) -> Figure {
+    let mut panel = Panel::new(
+        "B6: one CEA (statics and modes), dense and sparse",
+        "log10 dofs",
+        "seconds per CEA",
+    );
+    panel.log_y = true;
+    let x = |dofs: usize| (dofs as f64).log10();
+    let dense: Vec<(f64, f64)> = b
+        .pairs
+        .iter()
+        .map(|p| (x(p.dense.dofs), p.dense.wall_per_evaluation_s))
+        .collect();
+    let mut sparse: Vec<(f64, f64)> = b
+        .pairs
+        .iter()
+        .map(|p| (x(p.sparse.dofs), p.sparse.wall_per_evaluation_s))
+        .collect();
+    sparse.push((x(b.large.dofs), b.large.wall_per_evaluation_s));
+    let estimate = b.large_dense_estimate_s / b.large.evaluations.max(1) as f64;
+    let series = [
+        (dense, "dense, measured", 0),
+        (sparse, "sparse, Craig–Bampton models", 1),
+        (
+            vec![(x(b.large.dofs), estimate)],
+            "dense, estimated at the LU rate",
+            2,
+        ),
+        (
+            vec![(x(b.unreduced.dofs), b.unreduced.wall_per_evaluation_s)],
+            "sparse, unreduced FE model",
+            3,
+        ),
+    ];
+    for (pts, label, color) in series {
+        panel.series.push(
+            Series::new(
+                pts.iter().map(|q| q.0).collect(),
+                pts.iter().map(|q| q.1).collect(),
+            )
+            .label(label)
+            .color(Color::Palette(color))
+            .style(LineStyle::Markers)
+            .width(5),
+        );
+    }
+    Figure::stacked(vec![panel], 800, 360)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,5 +221,48 @@ mod tests {
         assert_eq!(f.panels[0].series.len(), 1, "only p = 1 has solved points");
         assert_eq!(f.panels[0].series[0].x, [2.0, 3.0]);
         assert_eq!(f.panels[0].series[0].y, [1.0, 10.0]);
+    }
+
+    #[test]
+    fn the_sparse_cea_figure_puts_each_run_at_its_dofs() {
+        use crate::bench::sparse_cea::{CeaRun, DenseSparse, LuComparison};
+        let run = |dofs: usize, solver: &str, per: f64| CeaRun {
+            dofs,
+            solver: solver.into(),
+            wall_time_s: 10.0 * per,
+            evaluations: 10,
+            wall_per_evaluation_s: per,
+            modes_in_band: 14,
+            hopf: vec![],
+        };
+        let b = SparseCeaBench {
+            fmax_hz: 1600.0,
+            grid: vec![0.2],
+            large: run(10_000, "sparse", 2.0),
+            unreduced: run(1000, "sparse", 3.0),
+            lu: LuComparison {
+                dofs: 100,
+                border: 1,
+                sparse_lu_s: 1.0,
+                bordered_lu_s: 0.1,
+                solution_difference: 0.0,
+            },
+            pairs: vec![DenseSparse {
+                dense: run(100, "dense", 0.5),
+                sparse: run(100, "sparse", 0.25),
+                hopf_difference: None,
+                hopf_frequency_difference: None,
+            }],
+            large_dense_estimate_s: 1000.0,
+        };
+        let f = sparse_cea_figure(&b);
+        let s = &f.panels[0].series;
+        assert_eq!((s[0].x.clone(), s[0].y.clone()), (vec![2.0], vec![0.5]));
+        assert_eq!(
+            (s[1].x.clone(), s[1].y.clone()),
+            (vec![2.0, 4.0], vec![0.25, 2.0])
+        );
+        assert_eq!((s[2].x.clone(), s[2].y.clone()), (vec![4.0], vec![100.0]));
+        assert_eq!((s[3].x.clone(), s[3].y.clone()), (vec![3.0], vec![3.0]));
     }
 }
