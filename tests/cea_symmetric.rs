@@ -17,12 +17,17 @@ fn undamped_frictionless_cea_equals_symmetric_eigenproblem() {
     let st = solve_static(&model, 0.0, &StaticOptions::default()).unwrap();
     let kt = &st.tangent;
     let n = model.dofs();
-    let fo = FirstOrder::new(&model.mass, &Mat::zeros(n, n), &model.stiffness).unwrap();
+    let fo = FirstOrder::new(
+        &model.mass.to_dense(),
+        &Mat::zeros(n, n),
+        &model.stiffness.to_dense(),
+    )
+    .unwrap();
     let sp = fo.spectrum(kt, false).unwrap();
     assert_eq!(sp.modes.len(), n);
 
     // Independent: L⁻¹ K L⁻ᵀ with M = L Lᵀ.
-    let l = model.mass.llt(Side::Lower).unwrap();
+    let l = model.mass.to_dense().llt(Side::Lower).unwrap();
     let lmat = l.L().to_owned();
     let linv = lmat.as_ref().partial_piv_lu();
     use faer::linalg::solvers::{DenseSolveCore, Solve};

@@ -146,7 +146,12 @@ fn reduced_cea_matches_the_unreduced_coupled_model() {
     let model = &b.model;
     let mu = 0.6;
     let s = solve_static(model, mu, &StaticOptions::default()).unwrap();
-    let fo = FirstOrder::new(&model.mass, &model.damping_matrix(), &model.stiffness).unwrap();
+    let fo = FirstOrder::new(
+        &model.mass.to_dense(),
+        &model.damping_matrix(),
+        &model.stiffness.to_dense(),
+    )
+    .unwrap();
     let spec = fo.spectrum(&s.tangent, false).unwrap();
     let unstable: Vec<c64> = spec.modes.iter().filter(|m| m.s.re > 0.0).map(|m| m.s).collect();
     assert!(

@@ -246,11 +246,16 @@ fn write_model(dir: &Path, model: &Model, v: Variant) -> std::path::PathBuf {
     let at = |d: usize| label(labels[d]);
     let mut t = String::new();
     writeln!(t, "[model]\nname = \"{}\"", model.name).unwrap();
-    writeln!(t, "mass = {}", write_matrix(dir, "MASS", v, &model.mass, &labels)).unwrap();
+    writeln!(
+        t,
+        "mass = {}",
+        write_matrix(dir, "MASS", v, &model.mass.to_dense(), &labels)
+    )
+    .unwrap();
     writeln!(
         t,
         "stiffness = {}",
-        write_matrix(dir, "KSTIF", v, &model.stiffness, &labels)
+        write_matrix(dir, "KSTIF", v, &model.stiffness.to_dense(), &labels)
     )
     .unwrap();
     writeln!(
@@ -340,11 +345,15 @@ fn check_import(model: &Model, v: Variant) -> Model {
     let bound = v.precision().max(1e-12);
     let damping = model.damping_matrix();
     for (name, a, b) in [
-        ("mass", &imported.mass, &model.mass),
-        ("stiffness", &imported.stiffness, &model.stiffness),
-        ("damping", &imported.damping_matrix(), &damping),
+        ("mass", imported.mass.to_dense(), model.mass.to_dense()),
+        (
+            "stiffness",
+            imported.stiffness.to_dense(),
+            model.stiffness.to_dense(),
+        ),
+        ("damping", imported.damping_matrix(), damping.clone()),
     ] {
-        let e = max_relative_difference(a, b, &perm);
+        let e = max_relative_difference(&a, &b, &perm);
         assert!(e <= bound, "{v:?} {name}: relative difference {e:e} > {bound:e}");
         if v.precision() == 0.0 {
             assert_eq!(e, 0.0, "{v:?} {name}: a lossless format gives every bit back");

@@ -1,6 +1,6 @@
 //! A model written and read back is identical and gives identical results.
 
-use squeal::model::{examples, format};
+use squeal::model::{examples, format, Matrix};
 use squeal::stability::{sweep, SweepOptions};
 
 #[test]
@@ -31,13 +31,16 @@ fn examples_round_trip_bit_identically() {
 #[test]
 fn awkward_values_round_trip() {
     let mut model = examples::two_mode();
-    model.mass[(4, 4)] = 1.0 / 3.0;
-    model.stiffness[(0, 0)] = 1.0e5 / 7.0;
+    let (mut m, mut k) = (model.mass.to_dense(), model.stiffness.to_dense());
+    m[(4, 4)] = 1.0 / 3.0;
+    k[(0, 0)] = 1.0e5 / 7.0;
+    model.mass = Matrix::from_dense(&m);
+    model.stiffness = Matrix::from_dense(&k);
     model.contacts[0].gap = 1e-310; // subnormal
     model.contacts[1].knl = 7.0e300;
     model.mu = 0.1 + 0.2;
     model.nonlinear_dofs = Some(vec![5, 4, 3, 2, 1, 0]);
-    model.damping = squeal::model::Damping::Matrix(model.damping_matrix());
+    model.damping = squeal::model::Damping::Matrix(Matrix::from_dense(&model.damping_matrix()));
     let dir = tempfile::tempdir().unwrap();
     let w = format::write_model(&model, dir.path(), "awkward").unwrap();
     let back = format::read_model(&w.toml).unwrap();

@@ -34,7 +34,7 @@ fn compare_at(model: &Model, mu: f64, fmax_hz: f64) -> usize {
         assert!((a - b).abs() <= 1e-9 * scale, "static state: {a} vs {b}");
     }
     let d = model.damping_matrix();
-    let fo = FirstOrder::new(&model.mass, &d, &model.stiffness).unwrap();
+    let fo = FirstOrder::new(&model.mass.to_dense(), &d, &model.stiffness.to_dense()).unwrap();
     let all = fo.spectrum(&dense.tangent, false).unwrap();
     let expected: Vec<_> = all.modes.iter().filter(|m| m.frequency_hz() <= fmax_hz).collect();
     let fnl = model.nonlinear_forces(mu);
@@ -126,4 +126,47 @@ fn a_brake_grown_by_generated_modes_keeps_its_band_and_hopf_points_on_both_paths
     for (g, b) in grown.iter().zip(&base) {
         assert!((g.0 - b.0).abs() < 0.01, "grown {} vs reduced {}", g.0, b.0);
     }
+}
+
+/// A model larger than a dense reader would take: the two-mode model beside a
+/// chain of 21 000 stiff dofs (unit masses, a stiffness of 4·10¹² N/m on the
+/// diagonal and −10¹² between neighbours: every chain mode between 220 and
+/// 390 kHz, far above the band) that does not touch it; more rows than the
+/// dense Matrix Market reader takes (20 000). It is written and
+/// read back in sparse storage unchanged, and its sparse CEA over the band
+/// gives the two-mode model's Hopf points.
+#[test]
+fn a_21_000_dof_model_is_held_sparse_and_keeps_the_small_models_hopf_points() {
+    use squeal::model::Matrix;
+    let base = squeal::model::examples::two_mode();
+    let (n0, extra) = (base.dofs(), 21_000);
+    let n = n0 + extra;
+    let chain = |m: &Matrix, diagonal: f64, coupling: f64| {
+        let mut t: Vec<(usize, usize, f64)> = m.entries().collect();
+        for k in n0..n {
+            t.push((k, k, diagonal));
+            if k + 1 < n && coupling != 0.0 {
+                t.push((k, k + 1, coupling));
+                t.push((k + 1, k, coupling));
+            }
+        }
+        Matrix::from_entries(n, t).unwrap()
+    };
+    let model = Model {
+        name: "two-mode-beside-a-chain".into(),
+        mass: chain(&base.mass, 1.0, 0.0),
+        stiffness: chain(&base.stiffness, 4e12, -1e12),
+        ..base.clone()
+    };
+    assert_eq!(model.mass.nnz(), base.mass.nnz() + extra);
+    let dir = tempfile::tempdir().unwrap();
+    let written = model.write(dir.path(), "large").unwrap();
+    let read = Model::read(&written.toml).unwrap();
+    assert_eq!(read.dofs(), n);
+    assert!(read == model, "written and read back unchanged");
+    let sparse = CeaSolver::Sparse(BandOptions::new(150.0));
+    assert_same(
+        &hopf(&base, "0:0.5:0.05", CeaSolver::Dense),
+        &hopf(&read, "0:0.5:0.05", sparse),
+    );
 }

@@ -1,7 +1,6 @@
 //! Static equilibrium (eq. 4) against closed forms.
 
-use faer::Mat;
-use squeal::model::{Contact, Damping, Model};
+use squeal::model::{Contact, Damping, Matrix, Model};
 use squeal::nonlinear::contact::ContactLaw;
 use squeal::statics::{solve_static, StaticOptions};
 
@@ -10,13 +9,9 @@ use squeal::statics::{solve_static, StaticOptions};
 fn one_contact(k: f64, kl: f64, knl: f64, gap: f64, f: f64) -> Model {
     Model {
         name: "one".into(),
-        mass: Mat::from_fn(2, 2, |i, j| if i == j { 1.0 } else { 0.0 }),
+        mass: Matrix::from_entries(2, [(0, 0, 1.0), (1, 1, 1.0)]).unwrap(),
         // dof 1: the tangent dof, held by its own spring.
-        stiffness: Mat::from_fn(2, 2, |i, j| match (i, j) {
-            (0, 0) => k,
-            (1, 1) => 1e4,
-            _ => 0.0,
-        }),
+        stiffness: Matrix::from_entries(2, [(0, 0, k), (1, 1, 1e4)]).unwrap(),
         damping: Damping::Rayleigh {
             alpha: 0.0,
             beta: 0.0,

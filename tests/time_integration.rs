@@ -162,7 +162,12 @@ fn integrators_agree_on_the_contact_model() {
     let model = examples::two_mode();
     let mu = 0.6;
     let st = solve_static(&model, mu, &StaticOptions::default()).unwrap();
-    let fo = FirstOrder::new(&model.mass, &model.damping_matrix(), &model.stiffness).unwrap();
+    let fo = FirstOrder::new(
+        &model.mass.to_dense(),
+        &model.damping_matrix(),
+        &model.stiffness.to_dense(),
+    )
+    .unwrap();
     let sp = fo.spectrum(&st.tangent, false).unwrap();
     let unstable: Vec<_> = sp.modes.iter().filter(|m| m.s.re > 0.0).collect();
     assert_eq!(unstable.len(), 2);

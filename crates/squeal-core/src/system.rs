@@ -57,9 +57,9 @@ impl SecondOrderSystem {
     /// The system of `model` at friction coefficient `mu`.
     pub fn from_model(model: &Model, mu: f64) -> Option<Self> {
         Self::new(
-            model.mass.clone(),
+            model.mass.to_dense(),
             model.damping_matrix(),
-            model.stiffness.clone(),
+            model.stiffness.to_dense(),
             model.load_vector(),
             model.nonlinear_forces(mu),
         )

@@ -131,7 +131,7 @@ pub fn coupled_pads(
     b: &crate::model::examples::HoffmannParams,
     kc: f64,
 ) -> crate::model::Model {
-    use crate::model::{Damping, Model};
+    use crate::model::{Damping, Matrix, Model};
     let (ma, mb) = (a.model(), b.model());
     let n = 4;
     let block = |m: &Mat<f64>, o: &Mat<f64>| {
@@ -141,7 +141,7 @@ pub fn coupled_pads(
             _ => 0.0,
         })
     };
-    let mut k = block(&ma.stiffness, &mb.stiffness);
+    let mut k = block(&ma.stiffness.to_dense(), &mb.stiffness.to_dense());
     k[(0, 0)] += kc;
     k[(2, 2)] += kc;
     k[(0, 2)] -= kc;
@@ -154,9 +154,12 @@ pub fn coupled_pads(
     }));
     Model {
         name: "coupled-pads".into(),
-        mass: block(&ma.mass, &mb.mass),
-        stiffness: k,
-        damping: Damping::Matrix(block(&ma.damping_matrix(), &mb.damping_matrix())),
+        mass: Matrix::from_dense(&block(&ma.mass.to_dense(), &mb.mass.to_dense())),
+        stiffness: Matrix::from_dense(&k),
+        damping: Damping::Matrix(Matrix::from_dense(&block(
+            &ma.damping_matrix(),
+            &mb.damping_matrix(),
+        ))),
         load: vec![(1, a.load), (3, b.load)],
         mu: a.mu,
         contacts,

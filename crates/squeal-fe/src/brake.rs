@@ -28,7 +28,7 @@ use super::assembly::{
 use super::brake_case::BrakeCase;
 use super::craig_bampton::{CraigBampton, ReductionError};
 use super::mesh::{cylindrical, uniform, Block, StructuredMesh};
-use squeal_core::model::{Contact, Damping, DofLabel, Model};
+use squeal_core::model::{Contact, Damping, DofLabel, Matrix, Model};
 
 /// The labels of the reduced brake's dofs, as an FE program would number one
 /// model of both parts: pad node `i` (0-based) is node `i + 1`, disc node `i`
@@ -318,8 +318,8 @@ pub fn build(case: &BrakeCase, progress: &mut dyn FnMut(&str)) -> Result<BrakeBu
     let nonlinear: Vec<usize> = (0..nc).chain(np..np + nc).collect();
     let model = Model {
         name: case.name.clone(),
-        mass: mm,
-        stiffness: k,
+        mass: Matrix::from_dense(&mm),
+        stiffness: Matrix::from_dense(&k),
         damping: Damping::Rayleigh {
             alpha: case.damping.alpha,
             beta: case.damping.beta,
@@ -481,18 +481,17 @@ pub fn unreduced(b: &BrakeBuild) -> Model {
     for (j, &f) in b.disc.reduction.boundary.iter().enumerate() {
         map[b.disc.offset + j] = np + f;
     }
-    let mut stiffness = Mat::<f64>::zeros(n, n);
-    let mut mass = Mat::<f64>::zeros(n, n);
+    let (mut stiffness, mut mass) = (Vec::new(), Vec::new());
     for (c, off) in [(&b.pad, 0), (&b.disc, np)] {
         for (a, out) in [
             (&c.assembled.stiffness, &mut stiffness),
             (&c.assembled.mass, &mut mass),
         ] {
-            for t in a.triplet_iter() {
-                out[(off + t.row, off + t.col)] += *t.val;
-            }
+            out.extend(a.triplet_iter().map(|t| (off + t.row, off + t.col, *t.val)));
         }
     }
+    let stiffness = Matrix::from_entries(n, stiffness).expect("component dofs lie in the model");
+    let mass = Matrix::from_entries(n, mass).expect("component dofs lie in the model");
     let contacts = b
         .model
         .contacts
@@ -534,14 +533,8 @@ pub fn with_extra_modes(b: &BrakeBuild, dofs: usize) -> Model {
     let mut model = base.clone();
     model.name = format!("{}-{}dofs", base.name, n0 + extra);
     model.labels = None;
-    let mut mass = Mat::<f64>::zeros(n0 + extra, n0 + extra);
-    let mut stiffness = Mat::<f64>::zeros(n0 + extra, n0 + extra);
-    for j in 0..n0 {
-        for i in 0..n0 {
-            mass[(i, j)] = base.mass[(i, j)];
-            stiffness[(i, j)] = base.stiffness[(i, j)];
-        }
-    }
+    let (mut mass, mut stiffness): (Vec<_>, Vec<_>) =
+        (base.mass.entries().collect(), base.stiffness.entries().collect());
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = move || {
         seed ^= seed << 13;
@@ -550,6 +543,7 @@ pub fn with_extra_modes(b: &BrakeBuild, dofs: usize) -> Model {
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
     let parts = [&b.pad, &b.disc];
+    let scales = parts.map(|c| coupling_scale(base, c.offset, c.reduction.boundary.len(), extra.div_ceil(2)));
     for k in 0..extra {
         let c = parts[k % 2];
         let nb = c.reduction.boundary.len();
@@ -560,17 +554,17 @@ pub fn with_extra_modes(b: &BrakeBuild, dofs: usize) -> Model {
             .sqrt();
         let share = (k / 2) as f64 / (extra / 2).max(1) as f64;
         let row = n0 + k;
-        mass[(row, row)] = 1.0;
-        stiffness[(row, row)] = (omega_top * (1.5 + 13.5 * share)).powi(2);
-        let scale = coupling_scale(base, c.offset, nb, extra.div_ceil(2));
+        mass.push((row, row, 1.0));
+        stiffness.push((row, row, (omega_top * (1.5 + 13.5 * share)).powi(2)));
+        let scale = scales[k % 2];
         for i in 0..nb {
             let v = scale * next() / (nb as f64).sqrt();
-            mass[(c.offset + i, row)] = v;
-            mass[(row, c.offset + i)] = v;
+            mass.push((c.offset + i, row, v));
+            mass.push((row, c.offset + i, v));
         }
     }
-    model.mass = mass;
-    model.stiffness = stiffness;
+    model.mass = Matrix::from_entries(n0 + extra, mass).expect("generated rows lie in the model");
+    model.stiffness = Matrix::from_entries(n0 + extra, stiffness).expect("generated rows lie in the model");
     if let Some(nl) = &mut model.nonlinear_dofs {
         nl.sort_unstable();
     }

@@ -296,13 +296,14 @@ fn parse_banner(line: &str) -> Result<Header, MatrixMarketError> {
 }
 
 /// Parses a dimension (`what` is "rows" or "columns") of the size line: an integer in
-/// `1..=MAX_DIM`.
-fn parse_dim(token: &str, line_no: usize, what: &str) -> Result<usize, MatrixMarketError> {
+/// `1..=limit.0`; `limit.1` says what the limit is for, in messages.
+fn parse_dim(token: &str, line_no: usize, what: &str, limit: Limit) -> Result<usize, MatrixMarketError> {
+    let (max, kind) = limit;
     let too_large = || {
         MatrixMarketError::at(
             line_no,
             format!(
-                "the number of {what} `{}` exceeds the maximum {MAX_DIM} accepted for a dense matrix",
+                "the number of {what} `{}` exceeds the maximum {max} accepted for a {kind}",
                 show(token)
             ),
         )
@@ -312,7 +313,7 @@ fn parse_dim(token: &str, line_no: usize, what: &str) -> Result<usize, MatrixMar
             line_no,
             format!("the number of {what} is 0: a matrix needs at least one row and one column"),
         )),
-        IntToken::Value(v) if v <= MAX_DIM => Ok(v),
+        IntToken::Value(v) if v <= max => Ok(v),
         IntToken::Value(_) | IntToken::TooLarge => Err(too_large()),
         IntToken::Negative | IntToken::NotInteger => Err(MatrixMarketError::at(
             line_no,
@@ -416,8 +417,29 @@ struct CoordEntry {
     value: f64,
 }
 
-/// Parses the text of a .mtx file into a dense matrix.
+/// The largest dimension a parse accepts, and what for (in messages).
+type Limit = (usize, &'static str);
+
+/// A parsed file: its size and its entries in full storage (a symmetric or
+/// skew-symmetric file's stored triangle mirrored), each position once.
+struct Parsed {
+    rows: usize,
+    cols: usize,
+    entries: Vec<(usize, usize, f64)>,
+}
+
+/// Parses the text of a .mtx file into a dense matrix (at most `MAX_DIM` rows and columns).
 pub fn parse_matrix_market(text: &str) -> Result<Mat<f64>, MatrixMarketError> {
+    let p = parse_entries(text, (MAX_DIM, "dense matrix"))?;
+    let mut m = zeros(p.rows, p.cols)?;
+    for (i, j, v) in p.entries {
+        m[(i, j)] = v;
+    }
+    Ok(m)
+}
+
+/// Parses the text of a .mtx file into its entries.
+fn parse_entries(text: &str, limit: Limit) -> Result<Parsed, MatrixMarketError> {
     // 1-based line numbers; `lines` also strips the `\r` of CRLF files.
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
 
@@ -442,14 +464,14 @@ pub fn parse_matrix_market(text: &str) -> Result<Mat<f64>, MatrixMarketError> {
         Layout::Coordinate => {
             let [r, c, n] =
                 split_tokens::<3>(size_line, size_line_no, "the size line `rows columns entries`")?;
-            let rows = parse_dim(r, size_line_no, "rows")?;
-            let cols = parse_dim(c, size_line_no, "columns")?;
+            let rows = parse_dim(r, size_line_no, "rows", limit)?;
+            let cols = parse_dim(c, size_line_no, "columns", limit)?;
             (rows, cols, Some(n))
         }
         Layout::Array => {
             let [r, c] = split_tokens::<2>(size_line, size_line_no, "the size line `rows columns`")?;
-            let rows = parse_dim(r, size_line_no, "rows")?;
-            let cols = parse_dim(c, size_line_no, "columns")?;
+            let rows = parse_dim(r, size_line_no, "rows", limit)?;
+            let cols = parse_dim(c, size_line_no, "columns", limit)?;
             (rows, cols, None)
         }
     };
@@ -585,16 +607,22 @@ pub fn parse_matrix_market(text: &str) -> Result<Mat<f64>, MatrixMarketError> {
             if entries.len() < expected {
                 return Err(too_few(entries.len(), last_line));
             }
-            let mut m = zeros(rows, cols)?;
+            let mut full = Vec::with_capacity(2 * entries.len());
             for (&(i, j), entry) in &entries {
-                m[(i, j)] = entry.value;
+                full.push((i, j, entry.value));
                 match symmetry {
                     Symmetry::General => {}
-                    Symmetry::Symmetric => m[(j, i)] = entry.value,
-                    Symmetry::SkewSymmetric => m[(j, i)] = -entry.value,
+                    Symmetry::Symmetric if i != j => full.push((j, i, entry.value)),
+                    Symmetry::Symmetric => {}
+                    Symmetry::SkewSymmetric => full.push((j, i, -entry.value)),
                 }
             }
-            Ok(m)
+            full.sort_unstable_by_key(|&(i, j, _)| (j, i));
+            Ok(Parsed {
+                rows,
+                cols,
+                entries: full,
+            })
         }
         Layout::Array => {
             let mut values: Vec<f64> = Vec::with_capacity(reserve);
@@ -614,7 +642,7 @@ pub fn parse_matrix_market(text: &str) -> Result<Mat<f64>, MatrixMarketError> {
             if values.len() < expected {
                 return Err(too_few(values.len(), last_line));
             }
-            let mut m = zeros(rows, cols)?;
+            let mut full = Vec::new();
             let mut next = values.into_iter();
             // Column-major over the stored part; the counts match, so `next` never runs dry
             // (the `else` arms are unreachable but keep this panic-free by construction).
@@ -626,15 +654,24 @@ pub fn parse_matrix_market(text: &str) -> Result<Mat<f64>, MatrixMarketError> {
                 };
                 for i in first_row..rows {
                     let Some(v) = next.next() else { break };
-                    m[(i, j)] = v;
+                    if v.to_bits() == 0.0f64.to_bits() {
+                        continue;
+                    }
+                    full.push((i, j, v));
                     match symmetry {
                         Symmetry::General => {}
-                        Symmetry::Symmetric => m[(j, i)] = v,
-                        Symmetry::SkewSymmetric => m[(j, i)] = -v,
+                        Symmetry::Symmetric if i != j => full.push((j, i, v)),
+                        Symmetry::Symmetric => {}
+                        Symmetry::SkewSymmetric => full.push((j, i, -v)),
                     }
                 }
             }
-            Ok(m)
+            full.sort_unstable_by_key(|&(i, j, _)| (j, i));
+            Ok(Parsed {
+                rows,
+                cols,
+                entries: full,
+            })
         }
     }
 }
@@ -646,21 +683,24 @@ pub fn parse_imported(text: &str) -> Result<crate::ImportedMatrix, crate::Import
         field: None,
         message: e.message,
     };
-    let m = parse_matrix_market(text).map_err(to_import)?;
-    if m.nrows() != m.ncols() {
+    let m = parse_entries(text, (crate::MAX_SIZE, "model matrix")).map_err(to_import)?;
+    if m.rows != m.cols {
         return Err(crate::ImportError::file(format!(
             "the matrix is {}×{}: a model matrix is square",
-            m.nrows(),
-            m.ncols()
+            m.rows, m.cols
         )));
+    }
+    let mut entries = crate::Triplets::default();
+    for (i, j, v) in m.entries {
+        entries.push(i, j, v);
     }
     let banner = text.lines().next().unwrap_or("");
     let symmetric = parse_banner(banner.strip_prefix('\u{feff}').unwrap_or(banner))
         .map(|h| h.symmetry != Symmetry::General)
         .unwrap_or(false);
     Ok(crate::ImportedMatrix {
-        size: m.nrows(),
-        entries: crate::Triplets::from_dense(m.as_ref()),
+        size: m.rows,
+        entries,
         labels: None,
         symmetric,
     })
@@ -750,6 +790,44 @@ pub fn write_matrix_market(
                 }
             }
         }
+    }
+    out.flush()
+}
+
+/// Writes the `n`×`n` matrix of `entries` (sorted by column, then row; each
+/// position once) in coordinate layout: the same file as [`write_matrix_market`]
+/// of the dense matrix, without forming it. Every entry other than `+0.0` is
+/// written; `symmetric = true` writes the lower triangle with the `symmetric`
+/// qualifier (the caller guarantees exact symmetry). Refuses (before writing
+/// anything) a size outside `1..=MAX_SIZE` and non-finite values.
+pub fn write_sparse_matrix_market(
+    w: &mut dyn Write,
+    n: usize,
+    entries: &[(usize, usize, f64)],
+    symmetric: bool,
+) -> io::Result<()> {
+    if !(1..=crate::MAX_SIZE).contains(&n) {
+        return Err(invalid_input(format!(
+            "the matrix is {n}×{n}, but its size must lie in 1..={}",
+            crate::MAX_SIZE
+        )));
+    }
+    let stored =
+        |&&(i, j, v): &&(usize, usize, f64)| (!symmetric || i >= j) && v.to_bits() != 0.0f64.to_bits();
+    if let Some((i, j, v)) = entries.iter().filter(stored).find(|e| !e.2.is_finite()) {
+        return Err(invalid_input(format!(
+            "the value at ({}, {}) is {v}; only finite values can be written",
+            i + 1,
+            j + 1
+        )));
+    }
+    let mut out = io::BufWriter::new(w);
+    let qualifier = if symmetric { "symmetric" } else { "general" };
+    writeln!(out, "%%MatrixMarket matrix coordinate real {qualifier}")?;
+    writeln!(out, "% written by squeal")?;
+    writeln!(out, "{n} {n} {}", entries.iter().filter(stored).count())?;
+    for (i, j, v) in entries.iter().filter(stored) {
+        writeln!(out, "{} {} {v:e}", i + 1, j + 1)?;
     }
     out.flush()
 }
@@ -1518,6 +1596,37 @@ mod tests {
                 if let Some(line) = e.line {
                     prop_assert!(line >= 1 && line <= mutated.lines().count().max(1), "{}", e);
                 }
+            }
+        }
+
+        #[test]
+        fn the_sparse_writer_and_reader_agree_with_the_dense_ones(
+            n in 1usize..=6,
+            bits in prop::collection::vec(any::<u64>(), 36),
+            keep in prop::collection::vec(any::<bool>(), 36),
+            symmetric in any::<bool>(),
+        ) {
+            let value = |k: usize| {
+                let v = f64::from_bits(bits[k]);
+                if keep[k] && v.is_finite() { v } else { 0.0 }
+            };
+            let m = Mat::from_fn(n, n, |i, j| {
+                if symmetric { value(i.max(j) * 6 + i.min(j)) } else { value(i * 6 + j) }
+            });
+            let entries: Vec<(usize, usize, f64)> = (0..n)
+                .flat_map(|j| (0..n).map(move |i| (i, j)))
+                .map(|(i, j)| (i, j, m[(i, j)]))
+                .filter(|e| e.2.to_bits() != 0.0f64.to_bits())
+                .collect();
+            let mut buf = Vec::new();
+            write_sparse_matrix_market(&mut buf, n, &entries, symmetric).expect("write succeeds");
+            let sparse_text = String::from_utf8(buf).expect("ASCII");
+            prop_assert_eq!(&sparse_text, &write_to_string(m.as_ref(), Layout::Coordinate, symmetric));
+            let imported = parse_imported(&sparse_text).expect("written files parse");
+            let read: Vec<(usize, usize, f64)> = imported.entries.iter().collect();
+            prop_assert_eq!(read.len(), entries.len());
+            for (a, b) in read.iter().zip(&entries) {
+                prop_assert_eq!((a.0, a.1, a.2.to_bits()), (b.0, b.1, b.2.to_bits()));
             }
         }
 

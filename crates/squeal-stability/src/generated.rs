@@ -4,7 +4,7 @@
 
 use faer::Mat;
 use squeal_core::model::examples::HoffmannParams;
-use squeal_core::model::{Contact, Damping, Model};
+use squeal_core::model::{Contact, Damping, Matrix, Model};
 use squeal_core::test_problems::{random_hoffmann, SplitMix};
 use squeal_core::SecondOrderSystem;
 
@@ -113,9 +113,9 @@ pub fn pad_chain(count: usize, unstable: usize, seed: u64) -> Option<Model> {
     }
     let model = Model {
         name: format!("pad-chain-{count}"),
-        mass: m,
-        stiffness: k,
-        damping: Damping::Matrix(d),
+        mass: Matrix::from_dense(&m),
+        stiffness: Matrix::from_dense(&k),
+        damping: Damping::Matrix(Matrix::from_dense(&d)),
         load,
         mu,
         contacts,

@@ -19,7 +19,7 @@ use crate::bordered_lu::BorderedLu;
 use crate::cea::{CeaError, ComplexMode, Spectrum};
 use crate::quadratic_eigen::eigenvalues_near;
 use crate::statics::newton::Stiffness;
-use squeal_core::model::{Damping, Model};
+use squeal_core::model::{Matrix, Model};
 use squeal_core::nonlinear::DofSubset;
 use squeal_core::shape::normalizing_factor;
 
@@ -56,16 +56,8 @@ pub struct SparseModel {
     diagonal_scale: f64,
 }
 
-fn entries(m: &Mat<f64>) -> Vec<Triplet<usize, usize, f64>> {
-    let mut t = Vec::new();
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            if m[(i, j)] != 0.0 {
-                t.push(Triplet::new(i, j, m[(i, j)]));
-            }
-        }
-    }
-    t
+fn entries(m: &Matrix) -> Vec<Triplet<usize, usize, f64>> {
+    m.entries().map(|(i, j, v)| Triplet::new(i, j, v)).collect()
 }
 
 fn sparse(n: usize, t: &[Triplet<usize, usize, f64>]) -> Result<SparseColMat<usize, f64>, CeaError> {
@@ -78,15 +70,7 @@ impl SparseModel {
         let n = model.dofs();
         let k = entries(&model.stiffness);
         let m = entries(&model.mass);
-        let d = match &model.damping {
-            Damping::Matrix(d) => entries(d),
-            // D = αK + βM from the entries, without a dense D.
-            Damping::Rayleigh { alpha, beta } => {
-                let scaled = |t: &Triplet<usize, usize, f64>, f: f64| Triplet::new(t.row, t.col, f * t.val);
-                let stiffness_part = k.iter().map(|t| scaled(t, *alpha));
-                stiffness_part.chain(m.iter().map(|t| scaled(t, *beta))).collect()
-            }
-        };
+        let d = entries(&model.damping_sparse());
         let diagonal_scale = k
             .iter()
             .filter(|t| t.row == t.col)

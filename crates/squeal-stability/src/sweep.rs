@@ -162,7 +162,11 @@ impl Backend {
         Ok(match solver {
             CeaSolver::Dense => {
                 let d = model.damping_matrix();
-                Backend::Dense(FirstOrder::new(&model.mass, &d, &model.stiffness)?)
+                Backend::Dense(FirstOrder::new(
+                    &model.mass.to_dense(),
+                    &d,
+                    &model.stiffness.to_dense(),
+                )?)
             }
             CeaSolver::Sparse(band) => Backend::Sparse(Box::new(SparseModel::new(model)?), band.clone()),
         })

@@ -138,7 +138,8 @@ fn frictionless_modes(b: &BrakeBuild) -> Result<Vec<(f64, Vec<f64>)>, BuildWrite
         message: e.to_string(),
     };
     let s0 = solve_static(model, 0.0, &StaticOptions::default()).map_err(|e| err(&e))?;
-    let fo = FirstOrder::new(&model.mass, &zero, &model.stiffness).map_err(|e| err(&e))?;
+    let fo =
+        FirstOrder::new(&model.mass.to_dense(), &zero, &model.stiffness.to_dense()).map_err(|e| err(&e))?;
     let spec = fo.spectrum(&s0.tangent, false).map_err(|e| err(&e))?;
     Ok(spec
         .modes
@@ -175,7 +176,8 @@ fn write_shapes(
         message: e.to_string(),
     };
     let smu = solve_static(model, v.mu, &StaticOptions::default()).map_err(|e| err(&e))?;
-    let cea = FirstOrder::new(&model.mass, &d, &model.stiffness).map_err(|e| err(&e))?;
+    let cea =
+        FirstOrder::new(&model.mass.to_dense(), &d, &model.stiffness.to_dense()).map_err(|e| err(&e))?;
     let spec = cea.spectrum(&smu.tangent, false).map_err(|e| err(&e))?;
     let mut real_entries = Vec::new();
     for (i, (f, q)) in real_modes.iter().take(v.modes).enumerate() {

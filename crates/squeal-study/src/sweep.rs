@@ -210,7 +210,7 @@ fn point(model: &Model, key: &str, index: usize, mu: f64, st: &Step) -> SweepPoi
                 iterations: ss.solution.iterations,
                 j1: ss.solution.j1,
                 j2: ss.solution.j2,
-                energy_j: ss.coefficients.mean_kinetic_energy(w, &model.mass),
+                energy_j: ss.coefficients.mean_kinetic_energy(w, &model.mass.to_dense()),
                 fundamental_amplitudes: ss.coefficients.fundamental_amplitudes(),
                 floquet_stable: ss.stability.as_ref().and_then(|f| f.reported_stability(ss.p)),
                 floquet_max_real: ss.stability.as_ref().map(|f| f.max_real),

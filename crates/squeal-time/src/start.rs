@@ -39,8 +39,12 @@ pub struct Start {
 pub fn perturbed_start(model: &Model, mu: f64, amplitude: Option<f64>) -> Result<Start, StartError> {
     let st = solve_static(model, mu, &StaticOptions::default())
         .map_err(|source| StartError::Statics { mu, source })?;
-    let fo = FirstOrder::new(&model.mass, &model.damping_matrix(), &model.stiffness)
-        .map_err(|source| StartError::Cea { mu, source })?;
+    let fo = FirstOrder::new(
+        &model.mass.to_dense(),
+        &model.damping_matrix(),
+        &model.stiffness.to_dense(),
+    )
+    .map_err(|source| StartError::Cea { mu, source })?;
     let sp = fo
         .spectrum(&st.tangent, false)
         .map_err(|source| StartError::Cea { mu, source })?;

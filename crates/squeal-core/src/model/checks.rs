@@ -3,9 +3,9 @@
 
 use std::collections::HashMap;
 
-use faer::{Mat, Side};
+use faer::Side;
 
-use super::Model;
+use super::{Matrix, Model};
 
 /// How serious a finding is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -28,15 +28,13 @@ pub struct Check {
     pub hint: Option<&'static str>,
 }
 
-/// Relative asymmetry max|A − Aᵀ| / max|A| (0 for a zero matrix).
-pub fn asymmetry(a: &Mat<f64>) -> f64 {
-    let n = a.nrows();
+/// Relative asymmetry max|A − Aᵀ| / max|A| (0 for a zero matrix), over the
+/// stored entries.
+pub fn asymmetry(a: &Matrix) -> f64 {
     let (mut d, mut m) = (0.0f64, 0.0f64);
-    for j in 0..n {
-        for i in 0..n {
-            d = d.max((a[(i, j)] - a[(j, i)]).abs());
-            m = m.max(a[(i, j)].abs());
-        }
+    for (i, j, v) in a.entries() {
+        d = d.max((v - a[(j, i)]).abs());
+        m = m.max(v.abs());
     }
     if m == 0.0 {
         0.0
@@ -45,12 +43,20 @@ pub fn asymmetry(a: &Mat<f64>) -> f64 {
     }
 }
 
+/// (A + Aᵀ)/2.
+fn symmetric_part(a: &Matrix) -> Matrix {
+    let t = a
+        .entries()
+        .flat_map(|(i, j, v)| [(i, j, 0.5 * v), (j, i, 0.5 * v)]);
+    Matrix::from_entries(a.nrows(), t.collect::<Vec<_>>()).expect("same size")
+}
+
 /// Symmetry tolerance: assembled FE matrices are symmetric to rounding.
 const SYM_TOL: f64 = 1e-10;
 /// Largest size for which the (dense, O(n³)) definiteness check of K is run.
 const MAX_EIG_CHECK: usize = 3000;
 
-fn sym_check(name: &'static str, field: &'static str, a: &Mat<f64>, fail: bool) -> Check {
+fn sym_check(name: &'static str, field: &'static str, a: &Matrix, fail: bool) -> Check {
     let s = asymmetry(a);
     let ok = s <= SYM_TOL;
     Check {
@@ -75,8 +81,11 @@ pub fn run(model: &Model) -> Vec<Check> {
     let mut out = Vec::new();
     let n = model.dofs();
     out.push(sym_check("mass symmetric", "model.mass", &model.mass, true));
-    let msym = Mat::from_fn(n, n, |i, j| 0.5 * (model.mass[(i, j)] + model.mass[(j, i)]));
-    let pd = msym.llt(Side::Lower).is_ok();
+    // A sparse Cholesky factor: its fill is the mesh's, not n².
+    let pd = symmetric_part(&model.mass)
+        .sparse()
+        .sp_cholesky(Side::Lower)
+        .is_ok();
     out.push(Check {
         name: "mass positive definite",
         field: "model.mass",
@@ -100,9 +109,7 @@ pub fn run(model: &Model) -> Vec<Check> {
         out.push(sym_check("damping symmetric", "model.damping", d, false));
     }
     if n <= MAX_EIG_CHECK {
-        let ksym = Mat::from_fn(n, n, |i, j| {
-            0.5 * (model.stiffness[(i, j)] + model.stiffness[(j, i)])
-        });
+        let ksym = symmetric_part(&model.stiffness).to_dense();
         if let Some(ev) = crate::dense_eigen::symmetric_eigenvalues(ksym.as_ref()) {
             let max = ev.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
             let min = ev.first().copied().unwrap_or(0.0);

@@ -4,7 +4,7 @@
 
 use faer::Mat;
 
-use super::{Contact, Damping, Model};
+use super::{Contact, Damping, Matrix, Model};
 
 /// Names of the built-in examples.
 pub const NAMES: [&str; 2] = ["hoffmann", "two-mode"];
@@ -106,9 +106,15 @@ impl HoffmannParams {
         });
         Model {
             name: "hoffmann".into(),
-            mass: Mat::from_fn(2, 2, |i, j| if i == j { self.m } else { 0.0 }),
-            stiffness,
-            damping: Damping::Matrix(Mat::from_fn(2, 2, |i, j| if i == j { self.c } else { 0.0 })),
+            mass: Matrix::from_dense(&Mat::from_fn(2, 2, |i, j| if i == j { self.m } else { 0.0 })),
+            stiffness: Matrix::from_dense(&stiffness),
+            damping: Damping::Matrix(Matrix::from_dense(&Mat::from_fn(2, 2, |i, j| {
+                if i == j {
+                    self.c
+                } else {
+                    0.0
+                }
+            }))),
             load: vec![(1, self.load)],
             mu: self.mu,
             contacts: vec![Contact {
@@ -196,8 +202,8 @@ pub fn two_mode() -> Model {
     };
     Model {
         name: "two-mode".into(),
-        mass: m,
-        stiffness: k,
+        mass: Matrix::from_dense(&m),
+        stiffness: Matrix::from_dense(&k),
         // ζ ≈ 0.3 % near 60 Hz (Rayleigh: β dominates at low frequency).
         damping: Damping::Rayleigh {
             alpha: 1.0e-6,

@@ -7,14 +7,13 @@ use std::collections::HashSet;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 use super::checks::{self, Severity};
 use super::import::{self, Constrained, MatrixSource, SourceSummary};
-use super::matrix_market::{self, Layout};
+use super::matrix_market;
 use super::references::{matrix_source, DofResolver};
-use super::{Contact, Damping, Model, ModelError};
+use super::{Contact, Damping, Matrix, Model, ModelError};
 use crate::atomic_file;
 
 #[derive(Serialize, Deserialize)]
@@ -385,12 +384,15 @@ pub struct WrittenModel {
 pub fn write_model(model: &Model, dir: &Path, stem: &str) -> std::io::Result<WrittenModel> {
     fs::create_dir_all(dir)?;
     let mut matrices = Vec::new();
-    let mut write_mat = |suffix: &str, m: &Mat<f64>| -> std::io::Result<String> {
+    let mut write_mat = |suffix: &str, m: &Matrix| -> std::io::Result<String> {
         let name = format!("{stem}_{suffix}.mtx");
         let path = dir.join(&name);
-        let sym = matrix_market::is_exactly_symmetric(m.as_ref());
+        let entries: Vec<(usize, usize, f64)> = m.entries().collect();
+        let sym = entries
+            .iter()
+            .all(|&(i, j, v)| m[(j, i)].to_bits() == v.to_bits());
         atomic_file::write_atomic(&path, |w| {
-            matrix_market::write_matrix_market(w, m.as_ref(), Layout::Coordinate, sym)
+            matrix_market::write_sparse_matrix_market(w, m.nrows(), &entries, sym)
         })?;
         matrices.push(path);
         Ok(name)

@@ -6,10 +6,9 @@
 use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
-use faer::Mat;
 use squeal_import::{DofLabel, Format, ImportedMatrix, Triplets};
 
-use super::ModelError;
+use super::{Matrix, ModelError};
 
 /// Where one matrix of a model comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,9 +39,9 @@ pub struct SourceSummary {
 /// The matrices of a model in one dof order.
 #[derive(Clone, Debug)]
 pub struct Imported {
-    pub mass: Mat<f64>,
-    pub stiffness: Mat<f64>,
-    pub damping: Option<Mat<f64>>,
+    pub mass: Matrix,
+    pub stiffness: Matrix,
+    pub damping: Option<Matrix>,
     /// The label of every row, when the files give them.
     pub labels: Option<Vec<DofLabel>>,
     /// The dofs removed because a matrix marks them as held by a boundary
@@ -409,21 +408,16 @@ fn finish_each(read: &[Read], keeps: &[Vec<Option<usize>>], n: usize) -> Result<
         )
         .with_hint("export the matrices of a model with free dofs"));
     }
-    let mut dense = Vec::with_capacity(read.len());
+    let mut matrices = Vec::with_capacity(read.len());
     for (r, keep) in read.iter().zip(keeps) {
         let t: Triplets = r.matrix.entries.remap(keep);
-        let m = t.to_dense(n).ok_or_else(|| {
-            ModelError::new(
-                &r.source.file,
-                None,
-                format!("cannot allocate a dense {n}×{n} matrix: out of memory"),
-            )
-        })?;
-        dense.push(m);
+        let m = Matrix::from_entries(n, t.iter())
+            .ok_or_else(|| ModelError::new(&r.source.file, None, "an entry lies outside the model's dofs"))?;
+        matrices.push(m);
     }
     // `sources()` always gives mass and stiffness first.
-    let mut it = dense.into_iter();
-    let mut next = || it.next().unwrap_or_else(|| Mat::zeros(n, n));
+    let mut it = matrices.into_iter();
+    let mut next = || it.next().unwrap_or_else(|| Matrix::zeros(n));
     let (mass, stiffness) = (next(), next());
     let damping = (read.len() > 2).then(next);
     Ok(Imported {

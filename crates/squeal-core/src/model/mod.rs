@@ -11,10 +11,12 @@ pub mod error;
 pub mod examples;
 pub mod format;
 pub mod import;
+pub mod matrix;
 pub mod references;
 pub use squeal_import::matrix_market;
 
 pub use error::ModelError;
+pub use matrix::Matrix;
 pub use squeal_import::DofLabel;
 
 use faer::Mat;
@@ -27,7 +29,7 @@ use crate::nonlinear::NonlinearForces;
 #[derive(Clone, Debug, PartialEq)]
 pub enum Damping {
     /// An explicit damping matrix D.
-    Matrix(Mat<f64>),
+    Matrix(Matrix),
     /// Rayleigh damping D = alpha·K + beta·M (alpha in s, beta in 1/s).
     Rayleigh { alpha: f64, beta: f64 },
 }
@@ -36,8 +38,8 @@ pub enum Damping {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     pub name: String,
-    pub mass: Mat<f64>,
-    pub stiffness: Mat<f64>,
+    pub mass: Matrix,
+    pub stiffness: Matrix,
     pub damping: Damping,
     /// Static external force F_out as (dof, value) pairs.
     pub load: Vec<(usize, f64)>,
@@ -71,16 +73,16 @@ impl Model {
         self.mass.nrows()
     }
 
-    /// The damping matrix D (Rayleigh damping evaluated).
+    /// The damping matrix D (Rayleigh damping evaluated), dense.
     pub fn damping_matrix(&self) -> Mat<f64> {
+        self.damping_sparse().to_dense()
+    }
+
+    /// The damping matrix D (Rayleigh damping evaluated), sparse.
+    pub fn damping_sparse(&self) -> Matrix {
         match &self.damping {
             Damping::Matrix(d) => d.clone(),
-            Damping::Rayleigh { alpha, beta } => {
-                let n = self.dofs();
-                Mat::from_fn(n, n, |i, j| {
-                    alpha * self.stiffness[(i, j)] + beta * self.mass[(i, j)]
-                })
-            }
+            Damping::Rayleigh { alpha, beta } => self.stiffness.combine(*alpha, &self.mass, *beta),
         }
     }
 

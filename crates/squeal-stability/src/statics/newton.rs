@@ -240,8 +240,8 @@ impl From<StaticSolution> for Equilibrium {
 /// Static equilibrium of `model` at friction coefficient `mu`, started from the
 /// linear solution with every contact closed.
 pub fn solve_static(model: &Model, mu: f64, opt: &StaticOptions) -> Result<StaticSolution, StaticError> {
-    let k = DenseStiffness(&model.stiffness);
-    let eq = equilibrium(&k, model, mu, None, opt)?;
+    let dense = model.stiffness.to_dense();
+    let eq = equilibrium(&DenseStiffness(&dense), model, mu, None, opt)?;
     Ok(with_tangent(model, mu, eq))
 }
 
@@ -252,8 +252,8 @@ pub fn solve_static_from(
     guess: &[f64],
     opt: &StaticOptions,
 ) -> Result<StaticSolution, StaticError> {
-    let k = DenseStiffness(&model.stiffness);
-    let eq = equilibrium(&k, model, mu, Some(guess), opt)?;
+    let dense = model.stiffness.to_dense();
+    let eq = equilibrium(&DenseStiffness(&dense), model, mu, Some(guess), opt)?;
     Ok(with_tangent(model, mu, eq))
 }
 
@@ -265,7 +265,7 @@ fn with_tangent(model: &Model, mu: f64, eq: Equilibrium) -> StaticSolution {
     let mut j = Mat::zeros(n, n);
     fnl.tangent(&eq.u, &[], &mut f, &mut j, None, &mut fnl.workspace());
     StaticSolution {
-        tangent: j + &model.stiffness,
+        tangent: j + model.stiffness.to_dense(),
         u: eq.u,
         residual: eq.residual,
         iterations: eq.iterations,
