@@ -304,6 +304,22 @@ fn norm2(a: &[c64]) -> f64 {
     a.iter().map(|z| z.re * z.re + z.im * z.im).sum::<f64>().sqrt()
 }
 
+/// P(σ) = σ²M + σD + K, assembled.
+pub fn shifted(
+    m: SparseColMatRef<'_, usize, f64>,
+    d: SparseColMatRef<'_, usize, f64>,
+    k: SparseColMatRef<'_, usize, f64>,
+    sigma: c64,
+) -> Result<SparseColMat<usize, c64>, QuadraticEigenError> {
+    let n = m.nrows();
+    let mut trip = Vec::with_capacity(m.compute_nnz() + d.compute_nnz() + k.compute_nnz());
+    for (a, f) in [(m, sigma * sigma), (d, sigma), (k, c64::new(1.0, 0.0))] {
+        trip.extend(a.triplet_iter().map(|t| Triplet::new(t.row, t.col, f * *t.val)));
+    }
+    SparseColMat::<usize, c64>::try_new_from_triplets(n, n, &trip)
+        .map_err(|e| QuadraticEigenError::Factorization(format!("assembly: {e:?}")))
+}
+
 /// The operator `(Ã − σI)⁻¹` with `Ã = S⁻¹AS`, `S = diag(I, γI)`, applied through one
 /// solve with the factored `P(σ) = σ²M + σD + K`.
 struct ShiftInvert<'a> {
@@ -322,17 +338,7 @@ impl<'a> ShiftInvert<'a> {
         sigma: c64,
         gamma: f64,
     ) -> Result<Self, QuadraticEigenError> {
-        let n = m.nrows();
-        let s2 = sigma * sigma;
-        let mut trip = Vec::with_capacity(m.compute_nnz() + d.compute_nnz() + k.compute_nnz());
-        for (a, f) in [(m, s2), (d, sigma), (k, c64::new(1.0, 0.0))] {
-            for t in a.triplet_iter() {
-                trip.push(Triplet::new(t.row, t.col, f * *t.val));
-            }
-        }
-        let p = SparseColMat::<usize, c64>::try_new_from_triplets(n, n, &trip)
-            .map_err(|e| QuadraticEigenError::Factorization(format!("assembly: {e:?}")))?;
-        drop(trip);
+        let p = shifted(m, d, k, sigma)?;
         let lu =
             BorderedLu::new(p.as_ref()).map_err(|e| QuadraticEigenError::Factorization(e.to_string()))?;
         Ok(Self {

@@ -67,19 +67,16 @@ fn sparse(n: usize, t: &[Triplet<usize, usize, f64>]) -> Result<SparseColMat<usi
 impl SparseModel {
     /// The non-zero entries of the model's matrices.
     pub fn new(model: &Model) -> Result<Self, CeaError> {
-        let n = model.dofs();
         let k = entries(&model.stiffness);
-        let m = entries(&model.mass);
-        let d = entries(&model.damping_sparse());
         let diagonal_scale = k
             .iter()
             .filter(|t| t.row == t.col)
             .map(|t| t.val.abs())
             .fold(0.0, f64::max);
         Ok(SparseModel {
-            mass: sparse(n, &m)?,
-            damping: sparse(n, &d)?,
-            stiffness: sparse(n, &k)?,
+            mass: model.mass.to_sparse(),
+            damping: model.damping_sparse().to_sparse(),
+            stiffness: model.stiffness.to_sparse(),
             stiffness_entries: k,
             diagonal_scale,
         })

@@ -32,17 +32,8 @@ impl Matrix {
     /// The entries of a dense square matrix other than +0.0 (a −0.0 is kept, so
     /// that a written and read model is the same bit for bit).
     pub fn from_dense(m: &Mat<f64>) -> Matrix {
-        let n = m.nrows();
-        let mut t = Vec::new();
-        for j in 0..m.ncols() {
-            for i in 0..n {
-                let v = m[(i, j)];
-                if v.to_bits() != 0.0f64.to_bits() {
-                    t.push((i, j, v));
-                }
-            }
-        }
-        Matrix::from_entries(n, t).expect("indices of a dense matrix are in range")
+        let entries = squeal_import::Triplets::from_dense(m.as_ref());
+        Matrix::from_entries(m.nrows(), entries.iter()).expect("indices of a dense matrix are in range")
     }
 
     /// The zero `n` × `n` matrix.
@@ -71,14 +62,14 @@ impl Matrix {
         })
     }
 
-    /// The value at (i, j), zero where nothing is stored.
-    pub fn get(&self, i: usize, j: usize) -> f64 {
-        self[(i, j)]
-    }
-
     /// The matrix in faer's sparse storage.
     pub fn sparse(&self) -> SparseColMatRef<'_, usize, f64> {
         self.0.as_ref()
+    }
+
+    /// A copy in faer's sparse storage.
+    pub fn to_sparse(&self) -> SparseColMat<usize, f64> {
+        self.0.clone()
     }
 
     /// The dense matrix.
@@ -91,14 +82,6 @@ impl Matrix {
         let mine = self.entries().map(|(i, j, v)| (i, j, a * v));
         let theirs = other.entries().map(|(i, j, v)| (i, j, b * v));
         Matrix::from_entries(self.nrows(), mine.chain(theirs).collect::<Vec<_>>()).expect("same size")
-    }
-
-    /// out = self · x.
-    pub fn mul_vec(&self, x: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-        for (i, j, v) in self.entries() {
-            out[i] += v * x[j];
-        }
     }
 }
 
@@ -140,9 +123,6 @@ mod tests {
         let d = m.to_dense();
         assert_eq!(Matrix::from_dense(&d), m);
         assert!(Matrix::from_entries(2, [(2, 0, 1.0)]).is_none());
-        let mut y = vec![0.0; 3];
-        m.mul_vec(&[1.0, 2.0, 3.0], &mut y);
-        assert_eq!(y, [2.0, 0.0, -2.0]);
         let c = m.combine(2.0, &Matrix::from_entries(3, [(1, 1, 1.0)]).unwrap(), 3.0);
         assert_eq!((c[(0, 0)], c[(1, 1)], c[(2, 1)]), (4.0, 3.0, -2.0));
         assert_ne!(c, m);

@@ -14,11 +14,11 @@
 use std::time::Instant;
 
 use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
 use faer::{c64, Col};
 use serde::{Deserialize, Serialize};
 use squeal_core::model::Model;
 use squeal_stability::bordered_lu::BorderedLu;
+use squeal_stability::quadratic_eigen::shifted;
 use squeal_stability::sparse_cea::{BandOptions, SparseModel};
 use squeal_stability::sweep::CeaSolver;
 use squeal_stability::{sweep, SweepOptions, SweepResult};
@@ -220,17 +220,14 @@ fn compare_lu(model: &Model) -> Result<LuComparison, BenchError> {
     let fail = |message: String| BenchError::Part { name: "B6", message };
     let sm = SparseModel::new(model).map_err(|e| fail(e.to_string()))?;
     let sigma = c64::new(0.0, std::f64::consts::PI * FMAX_HZ);
-    let mut t = Vec::new();
-    for (a, f) in [
-        (&sm.mass, sigma * sigma),
-        (&sm.damping, sigma),
-        (&sm.stiffness, c64::new(1.0, 0.0)),
-    ] {
-        t.extend(a.triplet_iter().map(|e| Triplet::new(e.row, e.col, f * *e.val)));
-    }
     let n = sm.dofs();
-    let p =
-        SparseColMat::<usize, c64>::try_new_from_triplets(n, n, &t).map_err(|e| fail(format!("{e:?}")))?;
+    let p = shifted(
+        sm.mass.as_ref(),
+        sm.damping.as_ref(),
+        sm.stiffness.as_ref(),
+        sigma,
+    )
+    .map_err(|e| fail(e.to_string()))?;
     let b = Col::<c64>::from_fn(n, |i| c64::new(1.0 + (i % 7) as f64, -((i % 3) as f64)));
     let t0 = Instant::now();
     let plain = p.sp_lu().map_err(|e| fail(e.to_string()))?;
