@@ -10,6 +10,7 @@ mod build_cmd;
 mod compare_cmd;
 mod errors;
 mod integrate_cmd;
+mod map_cmd;
 mod model_cmd;
 mod run_cmd;
 mod solve_cmd;
@@ -111,6 +112,11 @@ enum Command {
     /// from the previous one, with the mode selection redone where the number of
     /// unstable modes changes; points written as they finish, `--resume` reuses them.
     Sweep(sweep_cmd::SweepArgs),
+    /// GCHBM steady states over μ × a second parameter (the load scale or a field of the
+    /// built-in example): each column a sweep along μ by continuation; peak contact
+    /// displacement, number of fundamentals, dominant frequency and propensity per point,
+    /// in map.json, map.csv and map.png; resumable, shardable by columns.
+    Map(map_cmd::MapArgs),
     /// Compare a GCHBM solution with a time integration: per-dof errors on peak and
     /// RMS displacement and velocity, frequencies, line amplitudes, CPU-time ratio.
     Compare(compare_cmd::CompareArgs),
@@ -133,6 +139,7 @@ fn execute(c: Command) -> CmdResult {
         Command::Integrate(a) => integrate_cmd::run(a),
         Command::Solve(a) => solve_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
+        Command::Map(a) => map_cmd::run(a),
         Command::Compare(a) => compare_cmd::run(a),
         Command::Run(a) => run_cmd::run(a),
         Command::Bench(a) => bench_cmd::run(a),

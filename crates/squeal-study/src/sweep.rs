@@ -163,7 +163,7 @@ fn reusable(path: &Path, key: &str, mu: f64) -> Option<SweepPointFile> {
 }
 
 /// The predictor that a reused point hands to the next.
-fn predictor(pt: &SweepPointFile) -> Option<Previous> {
+pub(crate) fn predictor(pt: &SweepPointFile) -> Option<Previous> {
     match (&pt.coefficients, pt.status) {
         (Some(c), PointStatus::Solved) => Some(Previous {
             warm: WarmStart {
@@ -177,7 +177,7 @@ fn predictor(pt: &SweepPointFile) -> Option<Previous> {
     }
 }
 
-fn status_word(s: PointStatus) -> &'static str {
+pub(crate) fn status_word(s: PointStatus) -> &'static str {
     match s {
         PointStatus::Solved => "solved",
         PointStatus::StableEquilibrium => "stable equilibrium",
@@ -186,7 +186,7 @@ fn status_word(s: PointStatus) -> &'static str {
 }
 
 /// The point file of continuation step `st` at grid index `index`.
-fn point(model: &Model, key: &str, index: usize, mu: f64, st: &Step) -> SweepPointFile {
+pub(crate) fn point(model: &Model, key: &str, index: usize, mu: f64, st: &Step) -> SweepPointFile {
     let restart_reason = st.restart.as_ref().map(|r| r.to_string());
     match &st.result {
         Ok(ss) => {

@@ -44,7 +44,7 @@
 //! | [`time_integration`], [`signal`] | `squeal-time` | explicit and implicit integration, spectra and lines |
 //! | [`harmonic_balance`] | `squeal-hb` | the GCHBM, Floquet stability, mode selection, continuation |
 //! | [`fe`] | `squeal-fe` | the parametric FE brake and its Craig–Bampton reduction |
-//! | [`results`], [`solve`], [`sweep`], [`integrate`], [`compare`], [`cea`], [`build`], [`study`], [`bench`](mod@bench), [`report`] | `squeal-study` | the same as result files, the §5 study and its report, the benchmarks |
+//! | [`results`], [`solve`], [`sweep`], [`map`](mod@map), [`integrate`], [`compare`], [`cea`], [`build`], [`study`], [`bench`](mod@bench), [`report`] | `squeal-study` | the same as result files, the §5 study and its report, the benchmarks |
 
 pub use squeal_core::{
     atomic_file, dense_eigen, grid, harmonics, model, nonlinear, profile, serde_nan, shape, system,
@@ -56,7 +56,7 @@ pub use squeal_import as import;
 pub use squeal_stability as stability;
 pub use squeal_stability::statics;
 pub use squeal_study::{
-    bench, build, cea, compare, comparison, integrate, report, results, solve, source, study, sweep,
+    bench, build, cea, compare, comparison, integrate, map, report, results, solve, source, study, sweep,
 };
 pub use squeal_time as time_integration;
 pub use squeal_time::response as steady_response;

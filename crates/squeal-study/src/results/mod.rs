@@ -8,6 +8,7 @@
 //! | `compare.json` | [`Comparison`](crate::comparison::Comparison) |
 //! | `stability.json` | [`StabilityFile`] |
 //! | `sweep.json`, `points/NNN.json` | [`SweepFile`], [`SweepPointFile`] |
+//! | `map.json`, `points/CCC-MMM.json` | [`MapFile`], [`MapPointFile`] |
 //! | `build.json` | [`BuildFile`] |
 //! | `model info --json` | [`ModelInfoFile`] |
 //! | `study.json`, `cases.json`, `steps/NAME.json` | [`StudyFile`](crate::study::StudyFile), [`CaseChoice`](crate::study::CaseChoice), [`StepRecord`](crate::study::StepRecord) |
@@ -19,6 +20,7 @@
 mod build_file;
 mod fit_file;
 mod integrate_file;
+mod map_file;
 mod model_info;
 mod solution;
 mod solve_file;
@@ -34,6 +36,7 @@ use squeal_core::atomic_file::write_atomic;
 pub use build_file::{BuildFile, CoupledMode};
 pub use fit_file::FitFile;
 pub use integrate_file::{IntegrateFile, Signals};
+pub use map_file::{MapFile, MapPointFile};
 pub use model_info::{damping_text, CheckRecord, ModelInfoFile};
 pub use solution::{check_solution, SolutionFile, StartFile};
 pub use solve_file::{AmplitudeControlRecord, Polish, SolveFile};
