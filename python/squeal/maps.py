@@ -63,7 +63,7 @@ def _client(client: Any):
     if isinstance(client, str) and client != "local":
         return Client(client), None
     if client is True or client == "local":
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True)
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
         return Client(cluster), cluster
     return client, None
 
