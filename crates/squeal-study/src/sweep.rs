@@ -215,9 +215,14 @@ pub(crate) fn point(model: &Model, key: &str, index: usize, mu: f64, st: &Step) 
                 floquet_stable: ss.stability.as_ref().and_then(|f| f.reported_stability(ss.p)),
                 floquet_max_real: ss.stability.as_ref().map(|f| f.max_real),
                 selection: ss.selection.clone(),
-                diagnosis: ss
-                    .vanished_diagnosis()
-                    .unwrap_or_else(|| ss.solution.diagnosis.clone()),
+                // A failed point says why it failed (a fundamental that
+                // vanished, a grid that does not resolve it), not the
+                // solver's own "converged".
+                diagnosis: if ss.is_valid() {
+                    ss.solution.diagnosis.clone()
+                } else {
+                    ss.diagnosis()
+                },
                 wall_time_s: ss.wall_time_s,
                 coefficients: Some(ss.coefficients.clone()),
             }
