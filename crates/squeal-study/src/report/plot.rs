@@ -512,7 +512,9 @@ fn plan_legend(
 ) -> (SeriesLabelPosition, Range<f64>) {
     let y_axis: fn(f64) -> f64 = if log_y { f64::log10 } else { |v| v };
     let (pos, n) = legend_corner(&normalised_points(runs, x, &y, y_axis), bw, bh);
-    if n == 0 || bw >= 0.9 || bh >= 0.45 {
+    // A legend taller than 70 % of the panel would squash the data to a
+    // strip: it stays where it is, over them.
+    if n == 0 || bw >= 0.9 || bh >= 0.7 {
         return (pos, y);
     }
     // Stretch the top so that the data occupy only the lower 1 - bh - 3 %.
@@ -911,6 +913,11 @@ mod tests {
         let (pos, y) = plan_legend(&[&low, &high], &x, 0.0..1.0, false, (0.3, 0.2));
         assert!(y.end > 1.2 && y.start == 0.0, "{y:?}");
         assert!(matches!(pos, SeriesLabelPosition::UpperRight));
+        // A legend half the panel's height (a map's six classes over two
+        // rows of markers) gets its headroom too: the data keep the lower
+        // 47 %.
+        let (_, y) = plan_legend(&[&low, &high], &x, 0.0..1.0, false, (0.3, 0.5));
+        assert!((y.end - 1.0 / 0.47).abs() < 1e-12, "{y:?}");
         // Same on a log axis: the top is extended in log space.
         let low = vec![(0.0, 1.0), (1.0, 1.0)];
         let high = vec![(0.0, 100.0), (1.0, 100.0)];
