@@ -8,6 +8,7 @@
 //! Every long call releases the GIL; the progress callback and Ctrl-C are
 //! served between the library's progress lines (`calls::run`).
 
+mod allocator;
 mod calls;
 mod errors;
 mod model;
@@ -39,6 +40,7 @@ fn _squeal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // below about a thousand rows on two cores), so that results are the
     // command line's to the last bit.
     faer::set_global_parallelism(faer::Par::Seq);
+    allocator::keep_freed_memory();
     m.add_function(wrap_pyfunction!(set_threads, m)?)?;
     m.add_class::<model::PyModel>()?;
     m.add("SquealError", m.py().get_type::<errors::SquealError>())?;
