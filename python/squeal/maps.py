@@ -26,11 +26,25 @@ def _request(mu, parameter, values, out, resume, shard, settings) -> dict:
     }
 
 
-def _column(model: Model, request: str, column: int) -> List[Tuple[str, bytes]]:
+# The Dask event topic a worker's progress lines are sent to.
+PROGRESS_TOPIC = "squeal-map-progress"
+
+
+def _column(model: Model, request: str, column: int, forward: bool = False) -> List[Tuple[str, bytes]]:
     """A Dask task: solves one column and returns its point files, so that
-    the client has them even when the workers do not share its disk."""
+    the client has them even when the workers do not share its disk. With
+    ``forward``, each progress line goes to the client as a Dask event."""
     out = json.loads(request)["out"]
-    points = json.loads(_squeal.map_column(model._h, request, column))
+    hear = None
+    if forward:
+        from dask.distributed import get_worker
+
+        worker = get_worker()
+
+        def hear(line: str) -> None:
+            worker.log_event(PROGRESS_TOPIC, line)
+
+    points = json.loads(_squeal.map_column(model._h, request, column, hear))
     files = []
     for pt in points:
         name = f"{column:03}-{pt['point']['index']:03}.json"
@@ -95,6 +109,8 @@ def map(
     two-worker ``LocalCluster``. The result and the files are the same as
     the serial run's. ``shard=(i, n)`` solves the i-th of n parts of the
     columns (a batch scheduler's array job; gather with ``resume=True``).
+    ``progress`` receives every progress line, on Dask as the workers send
+    them (as Dask events, in the order they reach the client).
     Solver settings are keywords, as for :meth:`Model.solve`.
     """
     req = _request(mu, parameter, values, out, resume, shard, settings)
@@ -107,11 +123,15 @@ def map(
     try:
         n = len(req["values"])
         columns = range(n) if shard is None else range((shard[0] - 1) * n // shard[1], shard[0] * n // shard[1])
+        if progress is not None:
+            dask_client.subscribe_topic(PROGRESS_TOPIC, lambda event: progress(event[1]))
         remote = dask_client.scatter(model, broadcast=True)
-        futures = [dask_client.submit(_column, remote, text, c, pure=False) for c in columns]
+        futures = [dask_client.submit(_column, remote, text, c, progress is not None, pure=False) for c in columns]
         for files in dask_client.gather(futures):
             _keep(req["out"], files)
     finally:
+        if progress is not None:
+            dask_client.unsubscribe_topic(PROGRESS_TOPIC)
         if cluster is not None:
             dask_client.close()
             cluster.close()

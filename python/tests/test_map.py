@@ -93,6 +93,14 @@ def test_dask_map_equals_the_serial_one(serial, tmp_path):
     out, m = serial
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
         assert len(client.scheduler_info()["workers"]) == 2
-        d = squeal.map(squeal.Model.example("hoffmann"), MU, "load_scale", SCALES, out=tmp_path, client=client, nh=5)
+        lines = []
+        d = squeal.map(squeal.Model.example("hoffmann"), MU, "load_scale", SCALES, out=tmp_path, client=client,
+                       nh=5, progress=lines.append)
+        # The workers' lines arrive as events, after their tasks at the latest.
+        deadline = time.time() + 10
+        while time.time() < deadline and not any("load_scale = 2, μ = 0.4" in l for l in lines):
+            time.sleep(0.05)
     same_map(out, tmp_path)
+    assert any(l.startswith("load_scale = 0.5, μ = 0.25") for l in lines), lines[:5]
+    assert any("load_scale = 2, μ = 0.4" in l for l in lines), lines[-5:]
     assert np.array_equal(d.peak_contact_m, m.peak_contact_m)
