@@ -102,6 +102,18 @@ pub struct Step {
     pub restart: Option<Restart>,
 }
 
+impl Step {
+    /// The predictor for the next point: this step's steady state when it is
+    /// valid, else none (the next point is solved afresh).
+    pub fn predictor(&self) -> Option<Previous> {
+        self.result
+            .as_ref()
+            .ok()
+            .filter(|ss| ss.is_valid())
+            .map(Previous::of)
+    }
+}
+
 /// One step of the continuation: the steady state at `mu`, warm from `prev`
 /// when given and acceptable, else solved afresh.
 pub fn step(
@@ -151,10 +163,7 @@ pub fn sweep(
     let mut steps = Vec::with_capacity(grid.len());
     for (i, &mu) in grid.iter().enumerate() {
         let st = step(model, mu, s, prev.as_ref(), progress);
-        prev = match &st.result {
-            Ok(ss) if ss.is_valid() => Some(Previous::of(ss)),
-            _ => None,
-        };
+        prev = st.predictor();
         on_point(i, mu, &st);
         steps.push(st);
     }

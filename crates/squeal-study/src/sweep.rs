@@ -113,12 +113,7 @@ pub fn run_sweep(
         progress(&format!("μ = {mu} ({}/{})", i + 1, grid.len()));
         let st = step(model, mu, &req.settings, prev.as_ref(), progress);
         let pt = point(model, &key, i, mu, &st);
-        prev = st
-            .result
-            .as_ref()
-            .ok()
-            .filter(|ss| ss.is_valid())
-            .map(Previous::of);
+        prev = st.predictor();
         progress(&format!(
             "  {}: p = {}, f = {:?} Hz{}",
             status_word(pt.status),

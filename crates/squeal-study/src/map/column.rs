@@ -111,12 +111,7 @@ pub fn solve_column(
         ));
         let st = step(&col.model, mu, &req.settings, prev.as_ref(), progress);
         let pt = point(&col.model, &key, i, mu, &st);
-        prev = st
-            .result
-            .as_ref()
-            .ok()
-            .filter(|ss| ss.is_valid())
-            .map(Previous::of);
+        prev = st.predictor();
         let mp = MapPointFile {
             column,
             value,
