@@ -56,6 +56,22 @@ fn build_writes_the_model_case_and_vtk_files_and_is_deterministic() {
     let (code, text) = squeal(&["model", "info", a.join("brake.toml").to_str().unwrap()]);
     assert_eq!(code, 0, "{text}");
     assert!(!text.contains("[FAIL]"), "{text}");
+    // Read back, it is the model built in memory: its labelled rows keep
+    // their order (sorted by label instead, every matrix row had moved while
+    // the contacts still named the old rows, and the statics failed).
+    let sets: Vec<String> = COARSE.iter().skip(1).step_by(2).map(|s| s.to_string()).collect();
+    let case = squeal::source::load_case(None, &sets).unwrap();
+    let built = squeal::source::build_brake(&case, &mut |_| {}).unwrap().model;
+    assert!(
+        built.mass.to_dense() == model.mass.to_dense(),
+        "the mass matrix read back differs"
+    );
+    assert!(
+        built.stiffness.to_dense() == model.stiffness.to_dense(),
+        "the stiffness matrix read back differs"
+    );
+    assert_eq!(built.contacts, model.contacts);
+    assert_eq!(built.load, model.load);
 
     // The written case rebuilds the same model, byte for byte.
     let b = t.path().join("b");

@@ -370,8 +370,17 @@ fn by_labels(read: &[Read]) -> Result<Imported, ModelError> {
             return Err(disagree(l, d, stiffness));
         }
     }
-    let mut order: Vec<DofLabel> = ks.into_iter().collect();
-    order.sort_by_key(DofLabel::model_order);
+    // Files that label their rows alike (a model squeal wrote: one label
+    // file for every matrix) keep their order, so that a model read back is
+    // the model written; files that differ are put in label order.
+    let first = labels_of(stiffness);
+    let order: Vec<DofLabel> = if read.iter().all(|r| labels_of(r) == first) {
+        first.into_iter().filter(|l| !held.contains(l)).collect()
+    } else {
+        let mut sorted: Vec<DofLabel> = ks.into_iter().collect();
+        sorted.sort_by_key(DofLabel::model_order);
+        sorted
+    };
     let index: HashMap<DofLabel, usize> = order.iter().enumerate().map(|(i, l)| (*l, i)).collect();
     let keeps: Vec<Vec<Option<usize>>> = read
         .iter()
