@@ -3,9 +3,14 @@
 //! model's cycle (stable: the time integration reaches it) and on a generated
 //! pad with two cycles, of which the time integration reaches only one; and
 //! Hill's method on a torus, whose exponents on uncoupled oscillators are
-//! those of its cycles.
+//! those of its cycles; and the monodromy along the harmonic-balance cycle by
+//! exponential collocation (`exponential_monodromy`) against Liouville, Hill,
+//! the Dopri5 monodromy and its own convergence in the step count, with the
+//! growing perturbation it hands to the torus start.
 
-use squeal::harmonic_balance::floquet::{hill, monodromy, Floquet};
+use squeal::harmonic_balance::floquet::{
+    exponential_monodromy, hill, monodromy, ExponentialOptions, Floquet, FloquetMode,
+};
 use squeal::harmonic_balance::steady_state::full_coefficients;
 use squeal::harmonic_balance::steady_state::{solve_steady_state, ModeChoice, Settings};
 use squeal::harmonic_balance::test_problems::solve_oscillator;
@@ -58,19 +63,9 @@ fn distance(a: &Floquet, b: &Floquet) -> f64 {
 /// Hill and monodromy exponents of a model's cycle at μ (Nh harmonics), with
 /// the cycle's frequency.
 fn both(model: &Model, mu: f64, nh: usize, eta: Option<Vec<f64>>) -> (Floquet, Floquet, f64) {
-    let s = Settings {
-        nh,
-        modes: ModeChoice::Count(1),
-        eta,
-        pass_unstable: false,
-        ..Default::default()
-    };
-    let ss = solve_steady_state(model, mu, &s, &mut |_| {}).unwrap();
-    assert!(ss.is_valid(), "{}", ss.solution.diagnosis);
-    let sys = SecondOrderSystem::from_model(model, mu).unwrap();
-    let w = ss.solution.omega[0];
-    let fh = hill(&sys, &ss.coefficients, &[w], nh).unwrap();
-    let (u0, v0) = state_at_zero(&ss.coefficients, w);
+    let (sys, c, w) = cycle(model, mu, nh, eta);
+    let fh = hill(&sys, &c, &[w], nh).unwrap();
+    let (u0, v0) = state_at_zero(&c, w);
     let fm = monodromy(&sys, &u0, &v0, w, 1e-10).unwrap();
     show("hill", &fh);
     show("monodromy", &fm);
@@ -79,7 +74,9 @@ fn both(model: &Model, mu: f64, nh: usize, eta: Option<Vec<f64>>) -> (Floquet, F
 
 /// van der Pol: by Liouville's formula the exponents sum to the mean of
 /// ε(1 − x²) over the cycle, and one is 0, so the other is ε(1 − ⟨x²⟩)
-/// exactly (⟨x²⟩ from the coefficients by Parseval). Both methods.
+/// exactly (⟨x²⟩ from the coefficients by Parseval). Hill, the Dopri5
+/// monodromy and the monodromy along the cycle (generic inputs, with a
+/// velocity tangent).
 #[test]
 fn van_der_pol_exponent_is_the_mean_of_the_negative_damping() {
     use squeal::harmonic_balance::initialization::unstable_start_modes as unstable_modes;
@@ -108,7 +105,22 @@ fn van_der_pol_exponent_is_the_mean_of_the_negative_damping() {
         let fm = monodromy(&sys, &u, &v, w, 1e-11).unwrap();
         // The monodromy integrates its own trajectory (rtol 1e-11) from the
         // harmonic-balance state, so it meets the cycle's value less closely.
-        for (name, f, tol) in [("hill", &fh, 1e-8), ("monodromy", &fm, 1e-6)] {
+        // Along the synthesized cycle the exponents sum to ε(1 − ⟨x²⟩) exactly
+        // (Liouville): the collocation's sum is off by its integration error.
+        let fe = exponential_monodromy(&sys, &c, w, nh, &options(64)).unwrap();
+        let sum: f64 = fe.exponents.iter().map(|e| e[0]).sum();
+        assert!(
+            (sum - exact).abs() < 1e-8 * eps,
+            "ε = {eps}: Σ Re s = {sum} vs {exact}"
+        );
+        assert!(fe.growing.is_empty());
+        // The trivial exponent is 0 within the cycle's own truncation (1.4e-8
+        // at ε = 1 for the collocation, which follows the cycle exactly).
+        for (name, f, tol) in [
+            ("hill", &fh, 1e-8),
+            ("monodromy", &fm, 1e-6),
+            ("collocation", &fe, 1e-7),
+        ] {
             let t = f.exponents[f.trivial[0]];
             assert!(
                 t[0].hypot(t[1]) < 1e-7,
@@ -315,4 +327,118 @@ fn torus_hill_on_a_complete_modal_basis_is_the_full_one() {
         .as_ref()
         .expect("the solve reports the torus's exponents");
     assert!(distance(&full, reported) < 1e-9 * w[0]);
+}
+
+fn options(steps: usize) -> ExponentialOptions {
+    ExponentialOptions {
+        steps,
+        ..Default::default()
+    }
+}
+
+/// A cycle of `model` at μ: (system, coefficients, ω).
+fn cycle(
+    model: &Model,
+    mu: f64,
+    nh: usize,
+    eta: Option<Vec<f64>>,
+) -> (SecondOrderSystem, squeal::harmonic_balance::Coefficients, f64) {
+    let s = Settings {
+        nh,
+        modes: ModeChoice::Count(1),
+        eta,
+        pass_unstable: false,
+        ..Default::default()
+    };
+    let ss = solve_steady_state(model, mu, &s, &mut |_| {}).unwrap();
+    assert!(ss.is_valid(), "{}", ss.solution.diagnosis);
+    let sys = SecondOrderSystem::from_model(model, mu).unwrap();
+    let w = ss.solution.omega[0];
+    (sys, ss.coefficients, w)
+}
+
+/// The Hoffmann cycle (its contact opens): the exponents' sum is −tr(M⁻¹D)
+/// (Liouville, exact for a monodromy matrix: the contact law has no
+/// velocity term) to 1e-9·ω, the exponents agree with the Dopri5 monodromy
+/// and with Hill to 1e-3·ω, 64 and 256 steps agree to 1e-8·ω, and all call
+/// the cycle stable.
+#[test]
+fn hoffmann_cycle_agrees_with_hill_and_dopri5() {
+    let mut hp = HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let (sys, c, w) = cycle(&hp.model(), 0.21, 10, None);
+    let fe = exponential_monodromy(&sys, &c, w, 10, &options(64)).unwrap();
+    let fine = exponential_monodromy(&sys, &c, w, 10, &options(256)).unwrap();
+    let fh = hill(&sys, &c, &[w], 10).unwrap();
+    let (u0, v0) = state_at_zero(&c, w);
+    let fm = monodromy(&sys, &u0, &v0, w, 1e-10).unwrap();
+    let trace = -2.0 * hp.c / hp.m;
+    let sum: f64 = fe.exponents.iter().map(|e| e[0]).sum();
+    assert!((sum - trace).abs() < 1e-9 * w, "Σ Re s = {sum} vs {trace}");
+    assert!(
+        distance(&fe, &fine) < 1e-8 * w,
+        "64 vs 256 steps: {}",
+        distance(&fe, &fine)
+    );
+    assert!(distance(&fe, &fm) < 1e-3 * w, "vs Dopri5: {}", distance(&fe, &fm));
+    assert!(distance(&fe, &fh) < 1e-3 * w, "vs Hill: {}", distance(&fe, &fh));
+    assert!(fe.stable && fh.stable && fm.stable);
+    // Along the exact cycle the trivial exponent is 0; what is left is the
+    // harmonic-balance cycle's own error, smaller than Hill's.
+    assert!(
+        fe.trivial_error < fh.trivial_error,
+        "{} vs {}",
+        fe.trivial_error,
+        fh.trivial_error
+    );
+}
+
+/// The physical frequency of a Floquet perturbation, Im s + k*ω with k* its
+/// dominant harmonic, and its harmonics as one vector from k* on.
+fn physical(mode: &FloquetMode, omega: f64) -> (f64, Vec<faer::c64>) {
+    let nb = mode.harmonics.len();
+    let h = (nb - 1) / 2;
+    let norm = |v: &[faer::c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>();
+    let kstar = (0..nb)
+        .max_by(|&a, &b| norm(&mode.harmonics[a]).total_cmp(&norm(&mode.harmonics[b])))
+        .unwrap();
+    (
+        mode.exponent.im + (kstar as f64 - h as f64) * omega,
+        mode.harmonics[kstar].clone(),
+    )
+}
+
+/// The generated pad's three coexisting cycles: stable, unstable and stable
+/// by the collocation as by Hill, with exponents within 1e-3·ω; on the
+/// unstable one both find one growing perturbation with the same growth
+/// rate (1 %), physical frequency (1e-6·ω) and dominant harmonic's shape.
+#[test]
+fn the_generated_pads_cycles_and_their_growing_perturbation() {
+    let mut rng = squeal::test_problems::SplitMix(7);
+    let hp = squeal::test_problems::random_hoffmann(&mut rng, 1.15);
+    let model = hp.model();
+    for (eta, stable) in [(None, true), (Some(vec![6e-4]), false), (Some(vec![4e-4]), true)] {
+        let (sys, c, w) = cycle(&model, hp.mu, 10, eta.clone());
+        let fe = exponential_monodromy(&sys, &c, w, 10, &options(64)).unwrap();
+        let fh = hill(&sys, &c, &[w], 10).unwrap();
+        assert_eq!((fe.stable, fh.stable), (stable, stable), "η = {eta:?}");
+        assert!(
+            distance(&fe, &fh) < 1e-3 * w,
+            "η = {eta:?}: {}",
+            distance(&fe, &fh)
+        );
+        assert_eq!(fe.growing.len(), fh.growing.len(), "η = {eta:?}");
+        for (a, b) in fe.growing.iter().zip(&fh.growing) {
+            assert!((a.exponent.re - b.exponent.re).abs() < 1e-2 * b.exponent.re.abs());
+            let ((fa, qa), (fb, qb)) = (physical(a, w), physical(b, w));
+            assert!((fa - fb).abs() < 1e-6 * w, "frequency {fa} vs {fb}");
+            let dot: faer::c64 = qa.iter().zip(&qb).map(|(x, y)| x.conj() * y).sum();
+            let cos = dot.norm() / (norm2(&qa) * norm2(&qb));
+            assert!(cos > 0.999, "shapes: |cos| = {cos}");
+        }
+    }
+}
+
+fn norm2(v: &[faer::c64]) -> f64 {
+    v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt()
 }

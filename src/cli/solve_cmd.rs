@@ -277,9 +277,10 @@ fn print_summary(ss: &SteadyState, file: &squeal::results::SolveFile) {
 
 fn print_floquet(p: usize, f: &squeal::harmonic_balance::floquet::Floquet) {
     let modes = f.basis_modes.map(|m| format!(", {m} modes")).unwrap_or_default();
+    let method = f.method.label();
     if p == 1 {
         println!(
-            "  Floquet (Hill{modes}): {} — largest non-trivial exponent {:.3e} 1/s (trivial exponent {:.2e} 1/s from 0)",
+            "  Floquet ({method}{modes}): {} — largest non-trivial exponent {:.3e} 1/s (trivial exponent {:.2e} 1/s from 0)",
             if f.stable { "stable" } else { "UNSTABLE" },
             f.max_real,
             f.trivial_error
@@ -287,7 +288,7 @@ fn print_floquet(p: usize, f: &squeal::harmonic_balance::floquet::Floquet) {
     } else {
         // Reported, not acted on: see docs/method.md.
         println!(
-            "  torus Floquet (Hill{modes}): largest non-trivial exponent {:.3e} 1/s, the {p} trivial ones within {:.2e} 1/s of 0{}",
+            "  torus Floquet ({method}{modes}): largest non-trivial exponent {:.3e} 1/s, the {p} trivial ones within {:.2e} 1/s of 0{}",
             f.max_real,
             f.trivial_error,
             if !f.accurate_to_the_bar() {

@@ -19,7 +19,7 @@ use super::settings::Settings;
 use super::starts::full_coefficients;
 use super::state::{Resolution, SteadyState};
 use crate::amplitude_control::{amplitude_controlled, slow_flow_jacobian, AmplitudeOptions};
-use crate::floquet::{hill, hill_modal, hill_size, Floquet};
+use crate::floquet::{exponential_monodromy, hill, hill_modal, hill_size, ExponentialOptions, Floquet};
 use crate::gchbm::{polish, solve, Solution, Start};
 use crate::problem::HarmonicBalance;
 
@@ -46,8 +46,11 @@ pub(super) fn floquet_of(
 }
 
 /// Floquet exponents of the cycle or torus with every dof's coefficients `c`
-/// and fundamentals `omega`: Hill on every dof, or on the largest modal
-/// basis within [`MAX_HILL_SIZE`].
+/// and fundamentals `omega`: Hill on every dof where its eigenproblem is
+/// within [`MAX_HILL_SIZE`]; above it, a cycle's from its monodromy matrix
+/// along the cycle (every dof, about a fifth of the modal Hill's time on the
+/// brake, and without its truncation), a torus's by Hill on the largest
+/// modal basis within the size (also the cycle's where the monodromy fails).
 pub fn floquet_of_solution(
     sys: &SecondOrderSystem,
     nh: usize,
@@ -57,6 +60,11 @@ pub fn floquet_of_solution(
     let p = omega.len();
     if hill_size(sys.dofs(), p, nh) <= MAX_HILL_SIZE {
         hill(sys, c, omega, nh).ok()
+    } else if let Some(f) = (p == 1)
+        .then(|| exponential_monodromy(sys, c, omega[0], nh, &ExponentialOptions::default()).ok())
+        .flatten()
+    {
+        Some(f)
     } else {
         // A basis of fewer modes than 2p cannot hold the p fundamentals'
         // perturbations and their trivial exponents: no verdict.

@@ -19,6 +19,7 @@
 //!   two threads by size ([`limit`]);
 //! - a figure per part that ran ([`figures`]).
 
+pub mod cycle_verdict;
 pub mod figures;
 pub mod limit;
 pub mod scaling;
@@ -168,6 +169,8 @@ pub struct StateDifference {
 pub struct BenchFile {
     pub squeal_version: String,
     pub b1_gchbm: Option<SolveBench>,
+    #[serde(default)]
+    pub b1_cycle_verdict: Option<cycle_verdict::CycleVerdictBench>,
     pub b2_sweep: Option<SweepBench>,
     pub b3_time_integration: Option<TimeBench>,
     pub b3_over_b1: Option<f64>,
@@ -265,6 +268,8 @@ fn brake_parts(
     if b.parts.contains(&Part::B1) {
         progress(&format!("B1: GCHBM of the brake at μ = {}", b.mu));
         f.b1_gchbm = Some(b1_solve(model, name, b.mu, &settings)?);
+        progress("B1: the cycle's Floquet verdict, monodromy along the cycle against modal Hill");
+        f.b1_cycle_verdict = Some(cycle_verdict::run(model, b.mu, &settings)?);
     }
     if b.parts.contains(&Part::B2) {
         progress(&format!("B2: GCHBM sweep over {} points", b.sweep_grid.len()));
@@ -393,9 +398,12 @@ pub fn table(f: &BenchFile) -> String {
         let st = &b1.stage_times;
         let staged = st.floquet_s + st.condensation_s + st.eigen_s + st.aft_s + st.linear_solve_s;
         t += &format!(
-            "| B1 split | Hill (Floquet) {:.2} s, condensation {:.2} s, J₂ eigenpairs {:.2} s, AFT {:.2} s, linear solves {:.2} s, rest {:.2} s | |\n",
+            "| B1 split | Floquet {:.2} s, condensation {:.2} s, J₂ eigenpairs {:.2} s, AFT {:.2} s, linear solves {:.2} s, rest {:.2} s | |\n",
             st.floquet_s, st.condensation_s, st.eigen_s, st.aft_s, st.linear_solve_s, b1.wall_time_s - staged
         );
+    }
+    if let Some(v) = &f.b1_cycle_verdict {
+        t += &cycle_verdict::table(v, f.dense_lu.as_ref().map(|d| d.gflops * 1e9));
     }
     if let Some(b2) = &f.b2_sweep {
         t += &format!(

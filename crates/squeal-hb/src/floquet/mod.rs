@@ -38,6 +38,8 @@
 //! one period with Dormand–Prince; the multipliers are the eigenvalues of
 //! Φ(T) and the exponents their logarithms over T.
 
+mod exponential;
+
 use std::collections::HashMap;
 
 use faer::linalg::solvers::DenseSolveCore;
@@ -48,6 +50,8 @@ use serde::{Deserialize, Serialize};
 use squeal_core::harmonics::{harmonic_count, harmonic_set, Coefficients};
 use squeal_core::SecondOrderSystem;
 use squeal_time::dopri5::{Dopri5, Dopri5Options, Rhs};
+
+pub use exponential::{collocation_size, exponential_monodromy, ExponentialOptions};
 
 /// Floquet exponents and multipliers of a periodic solution.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -77,12 +81,42 @@ pub struct Floquet {
     pub stable: bool,
     /// Modes of the reduced basis ([`hill_modal`]); none for every dof.
     pub basis_modes: Option<usize>,
+    /// How the exponents were computed.
+    #[serde(default)]
+    pub method: FloquetMethod,
     /// Hill's growing perturbations (Re s > 0, trivial excluded), most
     /// unstable first, one of each complex pair (Im s > 0): where a torus
     /// would start ([`crate::steady_state::torus_start`]). Empty from the
     /// monodromy matrix and for tori (p ≥ 2).
     #[serde(skip)]
     pub growing: Vec<FloquetMode>,
+}
+
+/// The method behind a [`Floquet`] verdict.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FloquetMethod {
+    /// Hill's method on the harmonic-balance linearization ([`hill`],
+    /// [`hill_modal`]).
+    #[default]
+    Hill,
+    /// The monodromy matrix of the variational equations integrated with
+    /// the nonlinear trajectory by Dormand–Prince ([`monodromy`]).
+    Monodromy,
+    /// The monodromy matrix along the harmonic-balance cycle by exponential
+    /// collocation ([`exponential_monodromy`]).
+    ExponentialMonodromy,
+}
+
+impl FloquetMethod {
+    /// The name in reports.
+    pub fn label(self) -> &'static str {
+        match self {
+            FloquetMethod::Hill => "Hill",
+            FloquetMethod::Monodromy => "monodromy",
+            FloquetMethod::ExponentialMonodromy => "monodromy along the cycle",
+        }
+    }
 }
 
 /// A Floquet perturbation q(t) = e^{st} Σ_k q_k e^{ikωt} of a cycle, every
@@ -140,6 +174,8 @@ pub enum FloquetError {
     Eigen,
     #[error("the mass matrix is singular")]
     SingularMass,
+    #[error("the linear part's eigenbasis is near-defective (condition {0:.1e})")]
+    IllConditioned(f64),
     #[error("the variational equations could not be integrated: {0}")]
     Integration(String),
 }
@@ -192,6 +228,7 @@ fn verdict(mut s: Vec<c64>, omega: &[f64]) -> Floquet {
         trivial_error,
         stable,
         basis_modes: None,
+        method: FloquetMethod::Hill,
         growing: Vec::new(),
     }
 }
@@ -807,7 +844,10 @@ pub fn monodromy(
         .iter()
         .map(|m| c64::new(m.norm().ln() / period, m.arg() / period))
         .collect();
-    Ok(verdict(s, &[omega]))
+    Ok(Floquet {
+        method: FloquetMethod::Monodromy,
+        ..verdict(s, &[omega])
+    })
 }
 
 #[cfg(test)]
