@@ -22,7 +22,7 @@ pub struct Verdict {
     pub trivial_error: f64,
     pub stable: bool,
     /// The most unstable perturbation's growth rate [1/s] and physical
-    /// frequency [Hz] (Im s + k*ω, k* its dominant harmonic), if any.
+    /// frequency \[Hz\] (Im s + k*ω, k* its dominant harmonic), if any.
     pub growing: Option<[f64; 2]>,
 }
 
