@@ -59,12 +59,12 @@ const NODES: [f64; 3] = [
 pub struct ExponentialOptions {
     /// Uniform steps per period (each is split further where a gap crosses 0).
     pub steps: usize,
-    /// Largest condition estimate 2n·max|V|·max|V⁻¹| of A₀'s eigenbasis
-    /// accepted: the basis is near-defective close to a coalescence of modes,
-    /// and errors in η grow by up to this factor in y. (The brake's is about
-    /// 3e12, its 2-norm condition 7e10, mostly the scale between its slow
-    /// and fast modes; its exponents still converge to 1e-5 1/s in the step
-    /// count.)
+    /// Largest condition estimate 2n·max|V|·max|V⁻¹| of A₀'s eigenbasis (in
+    /// the scaled state (ωu, v)) accepted: the basis is near-defective close
+    /// to a coalescence of modes, and the propagation's rounding reaches the
+    /// exponents through this factor (the brake's is 1.5e6; in (u, v) it was
+    /// 2.5e12, and its trivial exponent came out 0.2 1/s from 0 instead of
+    /// 0.002).
     pub max_condition: f64,
 }
 
@@ -72,7 +72,7 @@ impl Default for ExponentialOptions {
     fn default() -> Self {
         ExponentialOptions {
             steps: 64,
-            max_condition: 1e14,
+            max_condition: 1e12,
         }
     }
 }
@@ -322,20 +322,30 @@ impl<'a> Propagator<'a> {
             (false, true) => -mk[(r - n, col)],
             (false, false) => -md[(r - n, col - n)],
         });
+        // The eigenbasis of S A₀ S⁻¹ in the scaled state (ω u, v), S = diag(ωI, I),
+        // whose parts are alike in size near the cycle's frequency: its basis is
+        // far better conditioned than that of (u, v), where every mode's u-part
+        // is 1/ω_k of its v-part, and the propagation's rounding reaches y
+        // through that condition number.
+        let scale = |r: usize| if r < n { omega } else { 1.0 };
+        let a0 = Mat::from_fn(2 * n, 2 * n, |r, col| a0[(r, col)] * scale(r) / scale(col));
         let eig =
             faer::linalg::solvers::Eigen::new_from_real(a0.as_ref()).map_err(|_| FloquetError::Eigen)?;
         let all: Vec<c64> = eig.S().column_vector().iter().copied().collect();
-        let v_all = eig.U().to_owned();
-        let v_inv_all = v_all.partial_piv_lu().inverse();
+        let v_scaled = eig.U().to_owned();
+        let v_inv_scaled = v_scaled.partial_piv_lu().inverse();
         let largest = |m: &Mat<c64>| {
             m.col_iter()
                 .flat_map(|c| c.iter().map(|x| x.norm()).collect::<Vec<_>>())
                 .fold(0.0, f64::max)
         };
-        let condition = largest(&v_all) * largest(&v_inv_all) * (2 * n) as f64;
+        let condition = largest(&v_scaled) * largest(&v_inv_scaled) * (2 * n) as f64;
         if !(condition <= opts.max_condition) {
             return Err(FloquetError::IllConditioned(condition));
         }
+        // Back to (u, v): V = S⁻¹ V_s, V⁻¹ = V_s⁻¹ S.
+        let v_all = Mat::from_fn(2 * n, 2 * n, |r, k| v_scaled[(r, k)] / scale(r));
+        let v_inv_all = Mat::from_fn(2 * n, 2 * n, |k, col| v_inv_scaled[(k, col)] * scale(col));
         // One of each pair (Im > 0) and the real eigenvalues.
         let keep: Vec<usize> = (0..all.len()).filter(|&k| all[k].im >= 0.0).collect();
         let pairs = keep.iter().filter(|&&k| all[k].im > 0.0).count();
@@ -596,6 +606,7 @@ fn exponential_monodromy_untimed(
         method: FloquetMethod::ExponentialMonodromy,
         ..verdict(s, &[omega])
     };
+    f.stable = f.max_real * f.period <= f.growth_bar();
     for i in 0..mult.len() {
         let e = f.exponents[i];
         if f.trivial.contains(&i) || e[0] <= 0.0 || e[1] <= 0.0 {

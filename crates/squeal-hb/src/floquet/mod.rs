@@ -134,25 +134,47 @@ pub struct FloquetMode {
 /// call marginal cycles unstable on noise.
 pub const GROWTH_PER_PERIOD: f64 = 5e-3;
 
+/// The monodromy along the cycle resolves growth to its own accuracy: there an
+/// exponent counts as unstable when it grows by more than three times the
+/// trivial exponent's distance from 0 per period, and at least by this (on
+/// the brake's cycles the trivial exponent is 0.002–0.07 1/s from 0, and a
+/// line growing at 5.4 1/s, 4e-3 per period, is what the time integration
+/// from the cycle shows).
+pub const MONODROMY_GROWTH_FLOOR: f64 = 1e-4;
+
 impl Floquet {
+    /// The growth per period of the lowest fundamental above which a
+    /// non-trivial exponent counts as unstable: [`GROWTH_PER_PERIOD`] for
+    /// Hill's method and the Dopri5 monodromy, the computation's own accuracy
+    /// for the monodromy along the cycle ([`MONODROMY_GROWTH_FLOOR`]).
+    pub fn growth_bar(&self) -> f64 {
+        match self.method {
+            FloquetMethod::ExponentialMonodromy => {
+                (3.0 * self.trivial_error * self.period).max(MONODROMY_GROWTH_FLOOR)
+            }
+            FloquetMethod::Hill | FloquetMethod::Monodromy => GROWTH_PER_PERIOD,
+        }
+    }
+
     /// Number of non-trivial exponents that grow by more than
-    /// [`GROWTH_PER_PERIOD`] (a complex pair counts 2): a cycle is a valid
+    /// [`Self::growth_bar`] (a complex pair counts 2): a cycle is a valid
     /// component of a torus with q other fundamentals when at most 2q grow
     /// (each other fundamental's mode is one unstable pair about the cycle).
     pub fn unstable_count(&self, omega: f64) -> usize {
         let period = 2.0 * std::f64::consts::PI / omega;
+        let bar = self.growth_bar() * period / self.period;
         self.exponents
             .iter()
             .enumerate()
-            .filter(|(i, e)| !self.trivial.contains(i) && e[0] * period > GROWTH_PER_PERIOD)
+            .filter(|(i, e)| !self.trivial.contains(i) && e[0] * period > bar)
             .count()
     }
 
     /// Whether the trivial exponents lie within the growth bar of 0
     /// ([`GROWTH_PER_PERIOD`] per period of the lowest fundamental), i.e.
     /// whether the computation is accurate enough for its verdict to decide
-    /// (true on smooth models, false on the brake and the two-mode model,
-    /// where contacts open).
+    /// (true on smooth models, false for Hill on the brake and the two-mode
+    /// model, where contacts open).
     pub fn accurate_to_the_bar(&self) -> bool {
         self.trivial_error * self.period <= GROWTH_PER_PERIOD
     }

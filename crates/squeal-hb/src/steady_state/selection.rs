@@ -7,7 +7,10 @@
 //! which the amplitude control then corrects for the modes' interaction; with
 //! `ModeChoice::Auto`, a single-mode cycle that is Floquet-stable outright is
 //! the answer (the other modes are suppressed by it). A mode whose own cycle
-//! does not converge falls back to eq. (38) with every mode.
+//! does not converge falls back to eq. (38) with every mode. Where every
+//! cycle is judged by the monodromy along it and none is stable, the least
+//! unstable one with a growing Floquet perturbation is handed on to the
+//! torus start instead of the combination.
 //!
 //! An unstable cycle is not what a brake settles on: the growing-cycle family
 //! is continued beyond it ([`continue_to_steady_state`]) to the next cycle, up
@@ -28,7 +31,7 @@ use super::torus_start;
 use crate::amplitude_control::{
     amplitude_controlled, settle_one_amplitude, AmplitudeOptions, AmplitudeResult,
 };
-use crate::floquet::Floquet;
+use crate::floquet::{Floquet, FloquetMethod};
 use crate::gchbm::{solve, Solution, Start};
 use crate::growth_branch::{continue_to_steady_state, BranchOptions, BranchPoint};
 use crate::initialization::{initial_guess, StartMode};
@@ -94,6 +97,7 @@ pub(super) fn select<'a>(
     let p_max = pr.modes.len();
     let mut build_up = Vec::new();
     let mut chosen = None;
+    let mut unused = Vec::new();
     if p_max == 1 {
         let sg = settle_single(
             &mut *prob,
@@ -109,14 +113,23 @@ pub(super) fn select<'a>(
     } else if s.amplitude_control && s.eta.is_none() {
         let (modes, singles) = build_up_cycles(model, pr, s, etas, n_tau, progress)?;
         build_up = modes;
-        chosen = from_build_up(&mut *prob, pr, s, singles, progress);
+        match from_build_up(&mut *prob, pr, s, singles, progress) {
+            Ok(c) => chosen = Some(c),
+            Err(singles) => unused = singles,
+        }
     }
     let (prob, ac, start, sol, passed, selection) = match chosen {
         Some((one, ac, start, sol, passed, note)) => (one.unwrap_or(prob), ac, start, sol, passed, note),
-        None => {
-            let (ac, start, sol) = solve_from_38(&mut *prob, pr, &pr.modes, etas, s.eta.is_some(), s);
-            (prob, ac, start, sol, Vec::new(), String::new())
-        }
+        None => match least_unstable(s, unused) {
+            Some((one, sg, note)) => {
+                progress(&format!("  {note}"));
+                (one, sg.ac, sg.start, sg.sol, sg.passed, note)
+            }
+            None => {
+                let (ac, start, sol) = solve_from_38(&mut *prob, pr, &pr.modes, etas, s.eta.is_some(), s);
+                (prob, ac, start, sol, Vec::new(), String::new())
+            }
+        },
     };
     if let Some(r) = &ac {
         progress(&format!(
@@ -217,15 +230,16 @@ fn build_up_cycles<'a>(
 
 /// The build-up's second half: with `ModeChoice::Auto` a single cycle that
 /// is Floquet-stable outright, else the cycles combined and solved together
-/// on `prob`; `None` when a cycle did not converge or the combination fails
-/// (the caller then starts from eq. 38).
+/// on `prob`; the cycles back when one did not converge or the combination
+/// fails, or when they are handed on ([`hands_on`]; the caller then hands
+/// the least unstable one on, or starts from eq. 38).
 fn from_build_up<'a>(
     prob: &mut dyn HarmonicBalance,
     pr: &Prepared,
     s: &Settings,
     mut singles: Vec<SingleCycle<'a>>,
     progress: &mut dyn FnMut(&str),
-) -> Option<Chosen<'a>> {
+) -> Result<Chosen<'a>, Vec<SingleCycle<'a>>> {
     let p_max = pr.modes.len();
     let stable_single = (s.modes == ModeChoice::Auto)
         .then(|| {
@@ -241,10 +255,10 @@ fn from_build_up<'a>(
             singles[j].1.sol.omega[0] / TWO_PI
         );
         let (one, sg) = singles.swap_remove(j);
-        return Some((Some(one), sg.ac, sg.start, sg.sol, sg.passed, note));
+        return Ok((Some(one), sg.ac, sg.start, sg.sol, sg.passed, note));
     }
-    if !singles.iter().all(|(_, sg)| sg.sol.converged) {
-        return None;
+    if !singles.iter().all(|(_, sg)| sg.sol.converged) || hands_on(s, &singles) {
+        return Err(singles);
     }
     let cycles: Vec<(Vec<f64>, f64, usize)> = singles
         .iter()
@@ -270,19 +284,72 @@ fn from_build_up<'a>(
         } else {
             String::new()
         };
-        return Some((None, Some(ac), start, sol, Vec::new(), note));
+        return Ok((None, Some(ac), start, sol, Vec::new(), note));
     }
     // (Tried and dropped: the least unstable cycle whole with the others at
     // 10 % of their own. On the brake at μ = 0.3 the amplitude control found
     // that small component decaying, σ = −3.6 1/s, and stalled.)
     progress(&format!(
-        "  build-up start did not converge (amplitude control: {}; GCHBM: {}, J1 = {:.2e}, J2 = {:.2e}); starting from eq. (38)",
+        "  build-up start did not converge (amplitude control: {}; GCHBM: {}, J1 = {:.2e}, J2 = {:.2e})",
         ac.summary(),
         sol.diagnosis,
         sol.j1,
         sol.j2
     ));
-    None
+    Err(singles)
+}
+
+/// Whether the build-up hands its least unstable cycle on to the torus of its
+/// growing perturbation instead of combining the cycles: with
+/// `ModeChoice::Auto`, where every cycle's verdict is the monodromy along the
+/// cycle and one has a growing perturbation. That verdict's perturbation is
+/// the one the time integration from the cycle grows (its rate to 4 % and
+/// its frequency on the brake, examples/cycle_growth_against_integration.rs),
+/// so the torus is started as the integration would reach it; on the brake
+/// the combined start did not converge (the amplitude control stalls: one
+/// mode suppresses the other) and cost 2–8 s to find so. Where Hill judges
+/// the cycles, the combination comes first, as it always has.
+fn hands_on(s: &Settings, singles: &[SingleCycle]) -> bool {
+    let accurate = |sg: &Single| {
+        sg.stability
+            .as_ref()
+            .is_some_and(|f| f.method == FloquetMethod::ExponentialMonodromy)
+    };
+    s.modes == ModeChoice::Auto
+        && singles.iter().all(|(_, sg)| accurate(sg))
+        && singles.iter().any(|(_, sg)| growth_of(sg).is_some())
+}
+
+/// Where [`hands_on`]: the least unstable of the single cycles that have a
+/// growing Floquet perturbation, with its note; the solve then tries the
+/// torus from that perturbation.
+fn least_unstable<'a>(
+    s: &Settings,
+    singles: Vec<SingleCycle<'a>>,
+) -> Option<(Box<dyn HarmonicBalance + 'a>, Single, String)> {
+    if !hands_on(s, &singles) {
+        return None;
+    }
+    let (one, sg) = singles
+        .into_iter()
+        .filter_map(|c| growth_of(&c.1).map(|g| (g, c)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))?
+        .1;
+    let note = format!(
+        "p = 1: no single-mode cycle is Floquet-stable; the least unstable, {:.4} Hz (Floquet exponent {:.3} 1/s), is handed to the torus of its growing perturbation",
+        sg.sol.omega[0] / TWO_PI,
+        growth_of(&sg).unwrap_or(f64::NAN)
+    );
+    Some((one, sg, note))
+}
+
+/// The largest non-trivial Floquet exponent of a converged single cycle
+/// that has a growing perturbation.
+fn growth_of(sg: &Single) -> Option<f64> {
+    sg.stability
+        .as_ref()
+        .filter(|f| sg.sol.converged && !f.growing.is_empty())
+        .map(|f| f.max_real)
 }
 
 /// One mode's own cycle (p = 1) and how it was reached.
