@@ -300,9 +300,10 @@ fn from_build_up<'a>(
 }
 
 /// Whether the build-up hands its least unstable cycle on to the torus of its
-/// growing perturbation instead of combining the cycles: with
-/// `ModeChoice::Auto`, where every cycle's verdict is the monodromy along the
-/// cycle and one has a growing perturbation. That verdict's perturbation is
+/// growing perturbation instead of combining the cycles (or, where a mode's
+/// own cycle did not converge, instead of eq. (38)): with `ModeChoice::Auto`,
+/// where every converged cycle's verdict is the monodromy along the cycle
+/// and one has a growing perturbation. That verdict's perturbation is
 /// the one the time integration from the cycle grows (its rate to 4 % and
 /// its frequency on the brake, examples/cycle_growth_against_integration.rs),
 /// so the torus is started as the integration would reach it; on the brake
@@ -315,9 +316,10 @@ fn hands_on(s: &Settings, singles: &[SingleCycle]) -> bool {
             .as_ref()
             .is_some_and(|f| f.method == FloquetMethod::ExponentialMonodromy)
     };
+    let converged = || singles.iter().filter(|(_, sg)| sg.sol.converged);
     s.modes == ModeChoice::Auto
-        && singles.iter().all(|(_, sg)| accurate(sg))
-        && singles.iter().any(|(_, sg)| growth_of(sg).is_some())
+        && converged().all(|(_, sg)| accurate(sg))
+        && converged().any(|(_, sg)| growth_of(sg).is_some())
 }
 
 /// Where [`hands_on`]: the least unstable of the single cycles that have a
