@@ -21,11 +21,7 @@ use squeal::{Condensation, ModeChoice, SecondOrderSystem, SolveSettings};
 /// (Im s + k*ω, k* its dominant harmonic).
 fn growing(f: &Floquet, omega: f64) -> Option<(f64, f64)> {
     let g = f.growing.first()?;
-    let nb = g.harmonics.len();
-    let energy = |k: usize| g.harmonics[k].iter().map(|x| x.norm_sqr()).sum::<f64>();
-    let kstar = (0..nb).max_by(|&a, &b| energy(a).total_cmp(&energy(b)))?;
-    let w = g.exponent.im + (kstar as f64 - (nb / 2) as f64) * omega;
-    Some((g.exponent.re, w.abs() / (2.0 * PI)))
+    Some((g.exponent.re, g.frequency(omega).abs() / (2.0 * PI)))
 }
 
 fn main() -> Result<(), Box<dyn Error>> {

@@ -396,16 +396,9 @@ fn hoffmann_cycle_agrees_with_hill_and_dopri5() {
 /// The physical frequency of a Floquet perturbation, Im s + k*ω with k* its
 /// dominant harmonic, and its harmonics as one vector from k* on.
 fn physical(mode: &FloquetMode, omega: f64) -> (f64, Vec<faer::c64>) {
-    let nb = mode.harmonics.len();
-    let h = (nb - 1) / 2;
-    let norm = |v: &[faer::c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>();
-    let kstar = (0..nb)
-        .max_by(|&a, &b| norm(&mode.harmonics[a]).total_cmp(&norm(&mode.harmonics[b])))
-        .unwrap();
-    (
-        mode.exponent.im + (kstar as f64 - h as f64) * omega,
-        mode.harmonics[kstar].clone(),
-    )
+    let h = (mode.harmonics.len() - 1) / 2;
+    let k = (mode.dominant_harmonic() + h as i64) as usize;
+    (mode.frequency(omega), mode.harmonics[k].clone())
 }
 
 /// The generated pad's three coexisting cycles: stable, unstable and stable

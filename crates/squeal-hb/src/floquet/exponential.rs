@@ -144,20 +144,23 @@ impl Coupling {
         }
     }
 
+    /// Every element's gap δ from the displacements `u` on [`Self::dofs`]
+    /// (through a vector of every dof, which [`GapLaw::delta`] reads).
+    fn gaps(laws: &[GapLaw], dofs: &[usize], u: &[f64], every: &mut [f64]) -> Vec<f64> {
+        for (&d, &x) in dofs.iter().zip(u) {
+            every[d] = x;
+        }
+        laws.iter().map(|law| law.delta(every)).collect()
+    }
+
     /// G at phase ωt = `tau` of the cycle `c` (r_in × r_out).
     fn at(&self, sys: &SecondOrderSystem, c: &Coefficients, omega: f64, tau: f64) -> Mat<f64> {
         let (u, v) = c.state_on(&self.dofs, &[tau], &[omega]);
         match &self.gain {
             Gain::Gaps(laws) => {
+                let deltas = Self::gaps(laws, &self.dofs, &u, &mut vec![0.0; sys.dofs()]);
                 let mut g = Mat::<f64>::zeros(laws.len(), laws.len());
-                for (e, (law, el)) in laws.iter().zip(sys.fnl.elements()).enumerate() {
-                    let delta: f64 = law
-                        .dofs
-                        .iter()
-                        .zip(&law.a)
-                        .map(|(d, a)| a * u[self.dofs.binary_search(d).unwrap_or(0)])
-                        .sum::<f64>()
-                        - law.gap;
+                for (e, ((law, el), delta)) in laws.iter().zip(sys.fnl.elements()).zip(deltas).enumerate() {
                     g[(e, e)] = law.eval(el.as_ref(), delta).1;
                 }
                 g
@@ -183,37 +186,41 @@ impl Coupling {
     }
 
     /// The phases in (0, 2π) where a gap crosses 0 (the contact law's kink),
-    /// found on a grid of `samples` and refined by bisection.
+    /// found on a grid of `samples` (every gap from one sample of the cycle)
+    /// and refined by bisection.
     fn kinks(&self, c: &Coefficients, omega: f64, samples: usize) -> Vec<f64> {
         let Gain::Gaps(laws) = &self.gain else {
             return Vec::new();
         };
         let two_pi = 2.0 * std::f64::consts::PI;
+        let n = self.b.nrows();
+        let mut every = vec![0.0; n];
+        let mut deltas = |tau: f64| -> Vec<f64> {
+            let (u, _) = c.state_on(&self.dofs, &[tau], &[omega]);
+            Self::gaps(laws, &self.dofs, &u, &mut every)
+        };
         let mut out = Vec::new();
-        for law in laws {
-            let delta = |tau: f64| -> f64 {
-                let (u, _) = c.state_on(&law.dofs, &[tau], &[omega]);
-                u.iter().zip(&law.a).map(|(x, a)| a * x).sum::<f64>() - law.gap
-            };
-            let mut prev = delta(0.0);
-            for i in 1..=samples {
-                let tau = two_pi * i as f64 / samples as f64;
-                let next = delta(tau);
-                if (prev > 0.0) != (next > 0.0) {
-                    let (mut lo, mut hi) = (two_pi * (i - 1) as f64 / samples as f64, tau);
-                    let lo_positive = prev > 0.0;
-                    for _ in 0..60 {
-                        let mid = 0.5 * (lo + hi);
-                        if (delta(mid) > 0.0) == lo_positive {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    out.push(0.5 * (lo + hi));
+        let mut prev = deltas(0.0);
+        for i in 1..=samples {
+            let tau = two_pi * i as f64 / samples as f64;
+            let next = deltas(tau);
+            for e in 0..laws.len() {
+                if (prev[e] > 0.0) == (next[e] > 0.0) {
+                    continue;
                 }
-                prev = next;
+                let (mut lo, mut hi) = (two_pi * (i - 1) as f64 / samples as f64, tau);
+                let lo_positive = prev[e] > 0.0;
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if (deltas(mid)[e] > 0.0) == lo_positive {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                out.push(0.5 * (lo + hi));
             }
+            prev = next;
         }
         out
     }
@@ -284,8 +291,8 @@ struct Propagator<'a> {
     /// that y = Re(V η) (2n × H, real and imaginary parts).
     v_re: Mat<f64>,
     v_im: Mat<f64>,
-    /// The matching rows of V⁻¹ (H × 2n).
-    v_inv: Mat<c64>,
+    /// The matching rows of V⁻¹ (H × 2n): the coordinates of the identity.
+    v_inv: Modal,
     /// B̃ = V⁻¹[0; M⁻¹b] (H × r_in).
     bt: Mat<c64>,
     /// C̃ = [cᵤ c_v] V, weighted as V (r_out × H).
@@ -379,7 +386,10 @@ impl<'a> Propagator<'a> {
             lambda,
             v_re: Mat::from_fn(2 * n, hh, |r, q| v[(r, q)].re),
             v_im: Mat::from_fn(2 * n, hh, |r, q| v[(r, q)].im),
-            v_inv,
+            v_inv: Modal {
+                re: Mat::from_fn(hh, 2 * n, |q, col| v_inv[(q, col)].re),
+                im: Mat::from_fn(hh, 2 * n, |q, col| v_inv[(q, col)].im),
+            },
             bt,
             ct,
             cb,
@@ -408,15 +418,9 @@ impl<'a> Propagator<'a> {
 
     /// The coordinates of the real perturbations `y` (2n × columns).
     fn modal(&self, y: &Mat<f64>) -> Modal {
-        let re = Mat::from_fn(self.v_inv.nrows(), self.v_inv.ncols(), |r, c| {
-            self.v_inv[(r, c)].re
-        });
-        let im = Mat::from_fn(self.v_inv.nrows(), self.v_inv.ncols(), |r, c| {
-            self.v_inv[(r, c)].im
-        });
         Modal {
-            re: &re * y,
-            im: &im * y,
+            re: &self.v_inv.re * y,
+            im: &self.v_inv.im * y,
         }
     }
 
@@ -587,9 +591,8 @@ fn exponential_monodromy_untimed(
 ) -> Result<Floquet, FloquetError> {
     check_frequencies(c, &[omega])?;
     let prop = Propagator::new(sys, c, omega, opts)?;
-    let nn = 2 * sys.dofs();
     let kernels = prop.kernels(opts.steps);
-    let (eta, _) = prop.period(&kernels, prop.modal(&Mat::identity(nn, nn)), false);
+    let (eta, _) = prop.period(&kernels, prop.v_inv.clone(), false);
     let phi = prop.state(&eta);
     if !phi.col_iter().all(|col| col.iter().all(|x| x.is_finite())) {
         return Err(FloquetError::Integration(

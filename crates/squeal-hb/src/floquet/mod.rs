@@ -127,6 +127,25 @@ pub struct FloquetMode {
     pub harmonics: Vec<Vec<c64>>,
 }
 
+impl FloquetMode {
+    /// k*, the harmonic (−h … h) that holds most of the perturbation.
+    pub fn dominant_harmonic(&self) -> i64 {
+        let nb = self.harmonics.len();
+        let h = (nb - 1) / 2;
+        let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>();
+        (0..nb)
+            .max_by(|&a, &b| norm(&self.harmonics[a]).total_cmp(&norm(&self.harmonics[b])))
+            .unwrap_or(h) as i64
+            - h as i64
+    }
+
+    /// Im s + k*ω [rad/s] about a cycle of fundamental `omega`: the
+    /// perturbation's frequency as the response shows it (of either sign).
+    pub fn frequency(&self, omega: f64) -> f64 {
+        self.exponent.im + self.dominant_harmonic() as f64 * omega
+    }
+}
+
 /// A non-trivial exponent counts as unstable when it grows by more than this
 /// per period (|ρ| > 1 + 5e-3). Where a contact opens, Hill's exponents are
 /// accurate to a few 1e-3 per period only (the Hoffmann cycle: the trivial
@@ -162,7 +181,7 @@ impl Floquet {
     /// (each other fundamental's mode is one unstable pair about the cycle).
     pub fn unstable_count(&self, omega: f64) -> usize {
         let period = 2.0 * std::f64::consts::PI / omega;
-        let bar = self.growth_bar() * period / self.period;
+        let bar = self.growth_bar();
         self.exponents
             .iter()
             .enumerate()

@@ -59,20 +59,19 @@ pub fn floquet_of_solution(
 ) -> Option<Floquet> {
     let p = omega.len();
     if hill_size(sys.dofs(), p, nh) <= MAX_HILL_SIZE {
-        hill(sys, c, omega, nh).ok()
-    } else if let Some(f) = (p == 1)
-        .then(|| exponential_monodromy(sys, c, omega[0], nh, &ExponentialOptions::default()).ok())
-        .flatten()
-    {
-        Some(f)
-    } else {
-        // A basis of fewer modes than 2p cannot hold the p fundamentals'
-        // perturbations and their trivial exponents: no verdict.
-        let m = MAX_HILL_SIZE / hill_size(1, p, nh);
-        (m >= 2 * p)
-            .then(|| hill_modal(sys, c, omega, nh, m).ok())
-            .flatten()
+        return hill(sys, c, omega, nh).ok();
     }
+    if let [w] = omega {
+        if let Ok(f) = exponential_monodromy(sys, c, *w, nh, &ExponentialOptions::default()) {
+            return Some(f);
+        }
+    }
+    // A basis of fewer modes than 2p cannot hold the p fundamentals'
+    // perturbations and their trivial exponents: no verdict.
+    let m = MAX_HILL_SIZE / hill_size(1, p, nh);
+    (m >= 2 * p)
+        .then(|| hill_modal(sys, c, omega, nh, m).ok())
+        .flatten()
 }
 
 /// The solve's context for its finish: the model, what was prepared at μ,

@@ -40,11 +40,7 @@ pub struct TorusStart {
 fn centred(mode: &FloquetMode, omega1: f64) -> (f64, Vec<Vec<c64>>) {
     let nb = mode.harmonics.len();
     let h = (nb - 1) / 2;
-    let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>();
-    let kstar = (0..nb)
-        .max_by(|&a, &b| norm(&mode.harmonics[a]).total_cmp(&norm(&mode.harmonics[b])))
-        .unwrap_or(h) as i64
-        - h as i64;
+    let kstar = mode.dominant_harmonic();
     let n = mode.harmonics[h].len();
     let get = |k: i64| -> Vec<c64> {
         let i = k + kstar + h as i64;
@@ -54,7 +50,7 @@ fn centred(mode: &FloquetMode, omega1: f64) -> (f64, Vec<Vec<c64>>) {
             vec![c64::new(0.0, 0.0); n]
         }
     };
-    let mut omega2 = mode.exponent.im + kstar as f64 * omega1;
+    let mut omega2 = mode.frequency(omega1);
     let mut q: Vec<Vec<c64>> = (-(h as i64)..=h as i64).map(get).collect();
     if omega2 < 0.0 {
         // The conjugate perturbation: Q'(k) = conj Q(−k), frequency −ω₂.

@@ -47,13 +47,10 @@ pub struct CycleVerdictBench {
 
 fn verdict(f: &Floquet, seconds: f64, omega: f64) -> Verdict {
     let growing = f.growing.first().map(|g| {
-        let nb = g.harmonics.len();
-        let energy = |v: &[faer::c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>();
-        let kstar = (0..nb)
-            .max_by(|&a, &b| energy(&g.harmonics[a]).total_cmp(&energy(&g.harmonics[b])))
-            .unwrap_or(nb / 2);
-        let w = g.exponent.im + (kstar as f64 - (nb / 2) as f64) * omega;
-        [g.exponent.re, w.abs() / (2.0 * std::f64::consts::PI)]
+        [
+            g.exponent.re,
+            g.frequency(omega).abs() / (2.0 * std::f64::consts::PI),
+        ]
     });
     Verdict {
         seconds,
