@@ -435,3 +435,126 @@ fn the_generated_pads_cycles_and_their_growing_perturbation() {
 fn norm2(v: &[faer::c64]) -> f64 {
     v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt()
 }
+
+/// Lyapunov exponents with the trivial ones first, the rest sorted
+/// descending.
+fn lyapunov_spectrum(f: &Floquet) -> (Vec<f64>, Vec<f64>) {
+    let p = f.trivial.len();
+    let mut rest: Vec<f64> = f.exponents[p..].iter().map(|e| e[0]).collect();
+    rest.sort_by(|a, b| b.total_cmp(a));
+    (f.exponents[..p].iter().map(|e| e[0]).collect(), rest)
+}
+
+/// Two uncoupled van der Pol oscillators (ω = 1, √2, ε = 0.1) beside a linear
+/// oscillator ẍ + c ẋ + 1.7² x = 0 at rest: the torus of the first two, with
+/// every perturbation carried (2 tangents and 4 more = all 6 dimensions).
+/// The Lyapunov exponents are the trivial 0, 0, each cycle's non-trivial
+/// Floquet exponent (Hill, on each cycle alone) and the linear oscillator's
+/// −c/2 twice: with c = 0.04 the torus is stable, with c = −0.04 it is
+/// unstable, each to 1e-3 of ε.
+#[test]
+fn lyapunov_exponents_along_a_torus_are_those_of_its_parts() {
+    use squeal::harmonic_balance::floquet::{lyapunov, FloquetMethod, LyapunovOptions};
+    use squeal::nonlinear::{van_der_pol::VanDerPolDamping, NonlinearForces};
+    let (eps, nh) = (0.1, 5);
+    let w = [1.0, 2f64.sqrt()];
+    let (c2, omega) = oscillator_state(&van_der_pol(eps, &w), 2, nh);
+    // The same torus with the third dof at rest.
+    let pad = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        rows.iter().map(|r| [r.as_slice(), &[0.0]].concat()).collect()
+    };
+    let c3 = squeal::harmonic_balance::Coefficients {
+        k: c2.k.clone(),
+        cos: pad(&c2.cos),
+        sin: pad(&c2.sin),
+    };
+    let cycle_exponents: Vec<f64> = w
+        .iter()
+        .map(|&wj| {
+            let one = van_der_pol(eps, &[wj]);
+            let (c1, o1) = oscillator_state(&one, 1, nh);
+            hill(&one, &c1, &o1, nh).unwrap().max_real
+        })
+        .collect();
+    for c in [0.04, -0.04] {
+        let mut fnl = NonlinearForces::new(3);
+        for i in 0..2 {
+            fnl.push(Box::new(VanDerPolDamping::new(i, eps)));
+        }
+        let sys = SecondOrderSystem::new(
+            faer::Mat::identity(3, 3),
+            faer::Mat::from_fn(3, 3, |i, j| if i == 2 && j == 2 { c } else { 0.0 }),
+            faer::Mat::from_fn(3, 3, |i, j| {
+                if i == j {
+                    [1.0, 2.0, 1.7f64.powi(2)][i]
+                } else {
+                    0.0
+                }
+            }),
+            vec![0.0; 3],
+            fnl,
+        )
+        .unwrap();
+        let opts = LyapunovOptions {
+            extra: 4,
+            ..Default::default()
+        };
+        let f = lyapunov(&sys, &c3, &omega, &opts).unwrap();
+        show(&format!("c = {c}"), &f);
+        assert_eq!(f.method, FloquetMethod::Lyapunov);
+        let (trivial, rest) = lyapunov_spectrum(&f);
+        let mut expected = vec![-c / 2.0, -c / 2.0, cycle_exponents[0], cycle_exponents[1]];
+        expected.sort_by(|a, b| b.total_cmp(a));
+        for x in &trivial {
+            assert!(x.abs() < 1e-3 * eps, "trivial {trivial:?}");
+        }
+        for (x, e) in rest.iter().zip(&expected) {
+            assert!((x - e).abs() < 1e-3 * eps, "c = {c}: {rest:?} vs {expected:?}");
+        }
+        assert_eq!(f.stable, c > 0.0, "c = {c}: max {}", f.max_real);
+        assert_eq!(f.reported_stability(2), Some(c > 0.0));
+    }
+}
+
+/// On a cycle (p = 1) the Lyapunov exponents are the real parts of the
+/// Floquet exponents: the Hoffmann cycle's full spectrum (4 columns) against
+/// its monodromy along the cycle. Both integrate along the harmonic-balance
+/// cycle, which is exact only to its truncation: the monodromy's trivial
+/// exponent is 0.064 1/s from 0 and its real pair (0.064, −2.064) sums to the
+/// −2 1/s of the exact (0, −2), while the Lyapunov exponents transverse to
+/// the cycle's own tangent are −1.002, −1.002 and −1.990. So they agree to
+/// 1.5 times the monodromy's trivial error (and 5e-3 1/s, the window's
+/// statistics), and the Lyapunov verdict's own accuracy estimate (its
+/// trivial exponent, 0.18 1/s) covers the difference.
+#[test]
+fn lyapunov_exponents_of_a_cycle_are_its_floquet_exponents_real_parts() {
+    use squeal::harmonic_balance::floquet::{lyapunov, LyapunovOptions};
+    let mut hp = HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    let (sys, c, w) = cycle(&hp.model(), 0.21, 10, None);
+    let fe = exponential_monodromy(&sys, &c, w, 10, &options(64)).unwrap();
+    // The transverse exponents −1 and −2.06 1/s part at a rate of 1 1/s:
+    // 10 s of transient and a 50 s window.
+    let periods = |seconds: f64| (seconds * w / (2.0 * std::f64::consts::PI)) as usize;
+    let opts = LyapunovOptions {
+        extra: 3,
+        transient: periods(10.0),
+        window: periods(50.0),
+        ..Default::default()
+    };
+    let fl = lyapunov(&sys, &c, &[w], &opts).unwrap();
+    show("monodromy", &fe);
+    show("Lyapunov", &fl);
+    let (trivial, rest) = lyapunov_spectrum(&fl);
+    let mut expected: Vec<f64> = (0..fe.exponents.len())
+        .filter(|i| !fe.trivial.contains(i))
+        .map(|i| fe.exponents[i][0])
+        .collect();
+    expected.sort_by(|a, b| b.total_cmp(a));
+    let tol = 1.5 * fe.trivial_error + 5e-3;
+    for (x, e) in rest.iter().zip(&expected) {
+        assert!((x - e).abs() < tol, "{rest:?} vs {expected:?}");
+        assert!((x - e).abs() < fl.trivial_error, "trivial {trivial:?}");
+    }
+    assert_eq!(fl.stable, fe.stable);
+}

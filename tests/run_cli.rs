@@ -147,11 +147,11 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
                 kinds[0] += 1;
             }
             StepRequest::Solve { request, .. } => {
-                assert!(!request.settings.torus_hill, "{st:?}");
+                assert!(!request.settings.torus_verdict, "{st:?}");
                 kinds[1] += 1;
             }
             StepRequest::Sweep { request } => {
-                assert!(!request.settings.torus_hill, "{st:?}");
+                assert!(!request.settings.torus_verdict, "{st:?}");
                 kinds[1] += 1;
             }
             _ => kinds[2] += 1,

@@ -213,7 +213,7 @@ class Model:
         (``"none"``, ``"nonlinear"``, ``"gaps"``), ``n_tau``, ``eta``,
         ``linearization``, ``eps1``, ``eps2``, ``max_iterations``,
         ``amplitude_control``, ``resolution_check``, ``pass_unstable``,
-        ``torus_hill``. ``start`` continues from a steady state at a
+        ``torus_verdict``. ``start`` continues from a steady state at a
         nearby μ. Raises ``ConvergenceError`` when the solve does not
         converge (the unconverged result is its ``result`` attribute) and
         ``StableEquilibriumError`` when no mode is unstable at ``mu``.

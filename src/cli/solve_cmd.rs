@@ -124,12 +124,11 @@ pub struct SolverArgs {
     /// Newton that first brings the start to the steady state.
     #[arg(long)]
     no_amplitude_control: bool,
-    /// No Hill's method on a torus (p ≥ 2; a cycle always has it). On the
-    /// brake its verdict is not conclusive and it costs most of a torus solve
-    /// (16 of 17 s at Nh = 5); `squeal run` checks each case by integrating
-    /// from its solution instead.
-    #[arg(long)]
-    no_torus_hill: bool,
+    /// No stability verdict for a torus (p ≥ 2; a cycle always has one):
+    /// Hill's method on small models, the Lyapunov exponents along the torus
+    /// above Hill's size (about 1.2 s on the brake at Nh = 5).
+    #[arg(long, alias = "no-torus-hill")]
+    no_torus_verdict: bool,
 }
 
 impl SolverArgs {
@@ -164,7 +163,7 @@ impl SolverArgs {
             amplitude_control: !self.no_amplitude_control,
             resolution_check: !self.no_refine,
             pass_unstable: !self.keep_unstable,
-            torus_hill: !self.no_torus_hill,
+            torus_verdict: !self.no_torus_verdict,
         })
     }
 

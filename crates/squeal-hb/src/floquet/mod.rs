@@ -38,7 +38,9 @@
 //! one period with Dormand–Prince; the multipliers are the eigenvalues of
 //! Φ(T) and the exponents their logarithms over T.
 
+mod collocation;
 mod exponential;
+mod lyapunov;
 
 use std::collections::HashMap;
 
@@ -52,6 +54,7 @@ use squeal_core::SecondOrderSystem;
 use squeal_time::dopri5::{Dopri5, Dopri5Options, Rhs};
 
 pub use exponential::{collocation_size, exponential_monodromy, ExponentialOptions};
+pub use lyapunov::{lyapunov, LyapunovOptions};
 
 /// Floquet exponents and multipliers of a periodic solution.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -84,6 +87,11 @@ pub struct Floquet {
     /// How the exponents were computed.
     #[serde(default)]
     pub method: FloquetMethod,
+    /// [`FloquetMethod::Lyapunov`] only: the standard error [1/s] of the
+    /// largest non-trivial exponent from its spread over the averaging
+    /// window's blocks.
+    #[serde(default)]
+    pub window_spread: Option<f64>,
     /// Hill's growing perturbations (Re s > 0, trivial excluded), most
     /// unstable first, one of each complex pair (Im s > 0): where a torus
     /// would start ([`crate::steady_state::torus_start`]). Empty from the
@@ -106,6 +114,9 @@ pub enum FloquetMethod {
     /// The monodromy matrix along the harmonic-balance cycle by exponential
     /// collocation ([`exponential_monodromy`]).
     ExponentialMonodromy,
+    /// Lyapunov exponents of the variational equations along the solution
+    /// by the same collocation ([`lyapunov`]): a torus's verdict.
+    Lyapunov,
 }
 
 impl FloquetMethod {
@@ -115,6 +126,7 @@ impl FloquetMethod {
             FloquetMethod::Hill => "Hill",
             FloquetMethod::Monodromy => "monodromy",
             FloquetMethod::ExponentialMonodromy => "monodromy along the cycle",
+            FloquetMethod::Lyapunov => "Lyapunov exponents along the torus",
         }
     }
 }
@@ -168,8 +180,9 @@ impl Floquet {
     /// for the monodromy along the cycle ([`MONODROMY_GROWTH_FLOOR`]).
     pub fn growth_bar(&self) -> f64 {
         match self.method {
-            FloquetMethod::ExponentialMonodromy => {
-                (3.0 * self.trivial_error * self.period).max(MONODROMY_GROWTH_FLOOR)
+            FloquetMethod::ExponentialMonodromy | FloquetMethod::Lyapunov => {
+                let error = self.trivial_error.max(self.window_spread.unwrap_or(0.0));
+                (3.0 * error * self.period).max(MONODROMY_GROWTH_FLOOR)
             }
             FloquetMethod::Hill | FloquetMethod::Monodromy => GROWTH_PER_PERIOD,
         }
@@ -199,10 +212,18 @@ impl Floquet {
     }
 
     /// The verdict as reported for a solution with p fundamentals: a cycle's
-    /// always (the mode selection acts on it), a torus's only where
-    /// [`Self::accurate_to_the_bar`].
+    /// always (the mode selection acts on it); a torus's by its Lyapunov
+    /// exponents where the largest transverse one is farther from 0 than
+    /// [`Self::growth_bar`] (its own accuracy, three times over), either way,
+    /// so that neither verdict is said within the computation's error; by
+    /// Hill only where [`Self::accurate_to_the_bar`].
     pub fn reported_stability(&self, p: usize) -> Option<bool> {
-        (p == 1 || self.accurate_to_the_bar()).then_some(self.stable)
+        let decided = match self.method {
+            _ if p == 1 => true,
+            FloquetMethod::Lyapunov => (self.max_real * self.period).abs() > self.growth_bar(),
+            _ => self.accurate_to_the_bar(),
+        };
+        decided.then_some(self.stable)
     }
 }
 
@@ -270,6 +291,7 @@ fn verdict(mut s: Vec<c64>, omega: &[f64]) -> Floquet {
         stable,
         basis_modes: None,
         method: FloquetMethod::Hill,
+        window_spread: None,
         growing: Vec::new(),
     }
 }

@@ -19,7 +19,10 @@ use super::settings::Settings;
 use super::starts::full_coefficients;
 use super::state::{Resolution, SteadyState};
 use crate::amplitude_control::{amplitude_controlled, slow_flow_jacobian, AmplitudeOptions};
-use crate::floquet::{exponential_monodromy, hill, hill_modal, hill_size, ExponentialOptions, Floquet};
+use crate::floquet::{
+    exponential_monodromy, hill, hill_modal, hill_size, lyapunov, ExponentialOptions, Floquet,
+    LyapunovOptions,
+};
 use crate::gchbm::{polish, solve, Solution, Start};
 use crate::problem::HarmonicBalance;
 
@@ -48,9 +51,11 @@ pub(super) fn floquet_of(
 /// Floquet exponents of the cycle or torus with every dof's coefficients `c`
 /// and fundamentals `omega`: Hill on every dof where its eigenproblem is
 /// within [`MAX_HILL_SIZE`]; above it, a cycle's from its monodromy matrix
-/// along the cycle (every dof, about a fifth of the modal Hill's time on the
-/// brake, and without its truncation), a torus's by Hill on the largest
-/// modal basis within the size (also the cycle's where the monodromy fails).
+/// along the cycle (every dof, about a sixth of the modal Hill's time on the
+/// brake, and without its truncation), a torus's from its Lyapunov exponents
+/// along the torus (the modal Hill's trivial exponents were thousands of 1/s
+/// off 0 on the brake's tori), Hill on the largest modal basis within the
+/// size where either fails.
 pub fn floquet_of_solution(
     sys: &SecondOrderSystem,
     nh: usize,
@@ -61,10 +66,12 @@ pub fn floquet_of_solution(
     if hill_size(sys.dofs(), p, nh) <= MAX_HILL_SIZE {
         return hill(sys, c, omega, nh).ok();
     }
-    if let [w] = omega {
-        if let Ok(f) = exponential_monodromy(sys, c, *w, nh, &ExponentialOptions::default()) {
-            return Some(f);
-        }
+    let along = match omega {
+        [w] => exponential_monodromy(sys, c, *w, nh, &ExponentialOptions::default()),
+        _ => lyapunov(sys, c, omega, &LyapunovOptions::default()),
+    };
+    if let Ok(f) = along {
+        return Some(f);
     }
     // A basis of fewer modes than 2p cannot hold the p fundamentals'
     // perturbations and their trivial exponents: no verdict.
@@ -115,9 +122,8 @@ impl<'a> Finish<'a> {
             None
         };
         let coefficients = full_coefficients(&mut *prob, &sol.z, &sol.omega);
-        // Cycles and tori alike; a torus's verdict is reported, not acted on
-        // (on the brake Hill's accuracy, `trivial_error`, is tens of 1/s).
-        let stability = if sol.converged && (p == 1 || s.torus_hill) {
+        // Cycles and tori alike; a torus's verdict is reported, not acted on.
+        let stability = if sol.converged && (p == 1 || s.torus_verdict) {
             floquet_of_solution(&pr.sys, s.nh, &coefficients, &sol.omega)
         } else {
             None

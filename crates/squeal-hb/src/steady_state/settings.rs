@@ -51,11 +51,11 @@ pub struct Settings {
     pub resolution_check: bool,
     /// Pass Floquet-unstable cycles on to the next one (docs/method.md, "Mode selection").
     pub pass_unstable: bool,
-    /// Hill's method on a torus too (a cycle always has it).
-    /// On the brake it is not conclusive (its trivial exponents are tens of
-    /// 1/s off zero) and it is most of a torus's cost: 16 of 17 s of a warm
-    /// Nh = 5 torus solve.
-    pub torus_hill: bool,
+    /// A torus's stability verdict too (a cycle always has one): Hill's
+    /// method where its dense eigenproblem is small, the Lyapunov exponents
+    /// along the torus above that (the brake: about 1.2 s at Nh = 5).
+    #[serde(alias = "torus_hill")]
+    pub torus_verdict: bool,
 }
 
 impl Default for Settings {
@@ -73,7 +73,7 @@ impl Default for Settings {
             amplitude_control: true,
             resolution_check: true,
             pass_unstable: true,
-            torus_hill: true,
+            torus_verdict: true,
         }
     }
 }
