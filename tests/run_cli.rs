@@ -136,8 +136,8 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
         .map(|a| a["nh"].as_u64().unwrap())
         .collect();
     assert_eq!(nh, [2, 3]);
-    // Every integration runs to the end; the sweep and every solve skip
-    // Hill on tori (the integrations from the solutions check them).
+    // Every integration runs to the end; the sweep and every solve judge
+    // their tori too.
     let study = StudyFile::read(&full.join("study.json")).unwrap();
     let mut kinds = [0; 3];
     for st in &study.steps {
@@ -147,11 +147,11 @@ fn the_study_writes_its_report_and_resumes_after_a_kill() {
                 kinds[0] += 1;
             }
             StepRequest::Solve { request, .. } => {
-                assert!(!request.settings.torus_verdict, "{st:?}");
+                assert!(request.settings.torus_verdict, "{st:?}");
                 kinds[1] += 1;
             }
             StepRequest::Sweep { request } => {
-                assert!(!request.settings.torus_verdict, "{st:?}");
+                assert!(request.settings.torus_verdict, "{st:?}");
                 kinds[1] += 1;
             }
             _ => kinds[2] += 1,

@@ -19,12 +19,15 @@
 //! those exponents decides.
 //!
 //! **Accuracy.** After a transient that turns the extra columns towards the
-//! most growing directions, the window is split into blocks; the standard
-//! error of the largest non-trivial exponent over the blocks and the
-//! trivial exponents' distance from 0 are the verdict's accuracy, and its
-//! bar is three times that (at least [`super::MONODROMY_GROWTH_FLOOR`] per
-//! period), so "stable" is never said on a growth the computation cannot
-//! resolve from 0.
+//! most growing directions, each column's accumulated growth over the
+//! window is fitted by least squares. The larger of the trivial exponents'
+//! distance from 0 and the difference between the two half-windows' slopes
+//! is the verdict's accuracy and its bar (at least
+//! [`super::MONODROMY_GROWTH_FLOOR`] per period): a torus is reported stable
+//! or unstable only where its largest transverse exponent is farther than
+//! that from 0. On the brake's tori that bound is conservative: 0.95–2.8 1/s
+//! where the exponents and the growth of the third line in integrations
+//! from the tori differ by 0.3–1.4 1/s.
 
 use faer::Mat;
 

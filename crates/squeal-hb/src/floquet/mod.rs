@@ -177,12 +177,21 @@ impl Floquet {
     /// The growth per period of the lowest fundamental above which a
     /// non-trivial exponent counts as unstable: [`GROWTH_PER_PERIOD`] for
     /// Hill's method and the Dopri5 monodromy, the computation's own accuracy
-    /// for the monodromy along the cycle ([`MONODROMY_GROWTH_FLOOR`]).
+    /// for the monodromy along the cycle (three times its trivial exponent)
+    /// and for the Lyapunov exponents along a torus (at least
+    /// [`MONODROMY_GROWTH_FLOOR`]).
     pub fn growth_bar(&self) -> f64 {
         match self.method {
-            FloquetMethod::ExponentialMonodromy | FloquetMethod::Lyapunov => {
+            FloquetMethod::ExponentialMonodromy => {
+                (3.0 * self.trivial_error * self.period).max(MONODROMY_GROWTH_FLOOR)
+            }
+            // The larger of the trivial exponents' distance from 0 and the
+            // half-windows' difference: on the brake's three tori it is
+            // 0.95–2.8 1/s where the exponent and the growth measured in
+            // integrations from the torus differ by 0.3–1.4 1/s.
+            FloquetMethod::Lyapunov => {
                 let error = self.trivial_error.max(self.window_spread.unwrap_or(0.0));
-                (3.0 * error * self.period).max(MONODROMY_GROWTH_FLOOR)
+                (error * self.period).max(MONODROMY_GROWTH_FLOOR)
             }
             FloquetMethod::Hill | FloquetMethod::Monodromy => GROWTH_PER_PERIOD,
         }
@@ -214,9 +223,9 @@ impl Floquet {
     /// The verdict as reported for a solution with p fundamentals: a cycle's
     /// always (the mode selection acts on it); a torus's by its Lyapunov
     /// exponents where the largest transverse one is farther from 0 than
-    /// [`Self::growth_bar`] (its own accuracy, three times over), either way,
-    /// so that neither verdict is said within the computation's error; by
-    /// Hill only where [`Self::accurate_to_the_bar`].
+    /// [`Self::growth_bar`] (its own accuracy), either way, so that neither
+    /// verdict is said within the computation's error; by Hill only where
+    /// [`Self::accurate_to_the_bar`].
     pub fn reported_stability(&self, p: usize) -> Option<bool> {
         let decided = match self.method {
             _ if p == 1 => true,

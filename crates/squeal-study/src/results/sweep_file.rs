@@ -47,10 +47,17 @@ pub struct SweepPointFile {
     pub energy_j: f64,
     /// Per fundamental, the largest first-harmonic amplitude over the dofs \[m\].
     pub fundamental_amplitudes: Vec<f64>,
-    /// Floquet stability: of a cycle when computed, of a torus only where
-    /// Hill is accurate to the growth bar.
+    /// The stability verdict: of a cycle when computed, of a torus only
+    /// where it is decided (Lyapunov exponents farther from 0 than their
+    /// accuracy, or Hill accurate to its bar).
     pub floquet_stable: Option<bool>,
+    /// The largest non-trivial exponent's real part [1/s].
     pub floquet_max_real: Option<f64>,
+    /// The verdict's bar [1/s]: the growth per period it counts as
+    /// unstable over the period (for the Lyapunov exponents along a torus,
+    /// their accuracy).
+    #[serde(default)]
+    pub floquet_bar: Option<f64>,
     pub selection: String,
     pub diagnosis: String,
     pub wall_time_s: f64,

@@ -496,6 +496,9 @@ fn sweep_section(page: &mut Page, c: &ReportInput) -> Result<(), ResultFileError
             "GCHBM fundamentals and mean kinetic energy ⟨½ u̇ᵀMu̇⟩ versus μ (Fig. 19 a–c; energy defined in docs/method.md)",
         );
     }
+    if let Some(sweep) = c.sweep {
+        verdict_table(page, sweep);
+    }
     let rows: Vec<Vec<String>> = c
         .choice
         .transitions
@@ -512,6 +515,50 @@ fn sweep_section(page: &mut Page, c: &ReportInput) -> Result<(), ResultFileError
         );
     }
     propensity_section(page, c)
+}
+
+/// Each sweep point's steady state and its stability verdict.
+fn verdict_table(page: &mut Page, sweep: &SweepFile) {
+    let rows: Vec<Vec<String>> = sweep
+        .points
+        .iter()
+        .filter(|pt| pt.solved())
+        .map(|pt| {
+            let verdict = match (pt.floquet_stable, pt.floquet_max_real) {
+                (Some(true), _) => "stable",
+                (Some(false), _) => "unstable",
+                (None, Some(_)) => "undecided",
+                (None, None) => "—",
+            };
+            let exponent = match (pt.floquet_max_real, pt.floquet_bar) {
+                (Some(x), Some(bar)) => format!("{x:.2} (bar {bar:.2})"),
+                _ => "—".into(),
+            };
+            let f: Vec<String> = pt.frequencies_hz.iter().map(|f| format!("{f:.1}")).collect();
+            vec![s(pt.mu), s(pt.p), f.join(", "), s(verdict), exponent]
+        })
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    page.paragraph(
+        "Each point's stability: a cycle's by its monodromy along the cycle (or Hill's method), a torus's by its \
+         Lyapunov exponents along the torus (docs/method.md). The largest non-trivial exponent is given with the \
+         verdict's bar in 1/s (for a torus, its own accuracy); a torus whose exponent lies within it is \
+         undecided. An unstable steady state is not one the brake keeps: a perturbation of it grows by e in \
+         1/exponent seconds.",
+    );
+    page.table(
+        vec![
+            s("μ"),
+            s("p"),
+            s("fundamentals [Hz]"),
+            s("verdict"),
+            s("largest exponent [1/s]"),
+        ],
+        rows,
+        None,
+    );
 }
 
 /// Fig. 18 from the CEA: α₁/α₂ of the first two modes to turn unstable.

@@ -282,7 +282,6 @@ pub fn run_study(st: &StudySettings, progress: &(dyn Fn(&str) + Sync)) -> Result
         solver: Settings {
             nh: st.nh,
             condense: st.condense,
-            torus_verdict: false,
             ..Settings::default()
         },
     };
