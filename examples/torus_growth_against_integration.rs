@@ -66,10 +66,11 @@ fn main() -> Result<(), Box<dyn Error>> {
     )?;
     let exponents: Vec<f64> = v.exponents.iter().map(|e| e[0]).collect();
     println!(
-        "  Lyapunov ({:.2} s): trivial {:.3?}, transverse {:.3?} 1/s; accuracy: trivial {:.3}, half-windows {:.3} 1/s; reported {:?}",
+        "  Lyapunov ({:.2} s): trivial {:.3?}, transverse {:.3?} 1/s, growing at {:.2} Hz; accuracy: trivial {:.3}, half-windows {:.3} 1/s; reported {:?}",
         clock.elapsed().as_secs_f64(),
         &exponents[..2],
         &exponents[2..],
+        v.growing_frequency_hz.unwrap_or(f64::NAN),
         v.trivial_error,
         v.window_spread.unwrap_or(f64::NAN),
         v.reported_stability(2)

@@ -451,7 +451,8 @@ fn lyapunov_spectrum(f: &Floquet) -> (Vec<f64>, Vec<f64>) {
 /// The Lyapunov exponents are the trivial 0, 0, each cycle's non-trivial
 /// Floquet exponent (Hill, on each cycle alone) and the linear oscillator's
 /// −c/2 twice: with c = 0.04 the torus is stable, with c = −0.04 it is
-/// unstable, each to 1e-3 of ε.
+/// unstable, each to 1e-3 of ε; the most growing transverse perturbation is
+/// the linear oscillator's, at its damped frequency (1e-4).
 #[test]
 fn lyapunov_exponents_along_a_torus_are_those_of_its_parts() {
     use squeal::harmonic_balance::floquet::{lyapunov, FloquetMethod, LyapunovOptions};
@@ -512,6 +513,14 @@ fn lyapunov_exponents_along_a_torus_are_those_of_its_parts() {
             assert!((x - e).abs() < 1e-3 * eps, "c = {c}: {rest:?} vs {expected:?}");
         }
         assert_eq!(f.stable, c > 0.0, "c = {c}: max {}", f.max_real);
+        // The most growing transverse perturbation is the linear oscillator's
+        // free vibration, at its damped frequency.
+        let damped_hz = (1.7f64.powi(2) - c * c / 4.0).sqrt() / (2.0 * std::f64::consts::PI);
+        let f_hz = f.growing_frequency_hz.expect("a frequency");
+        assert!(
+            (f_hz - damped_hz).abs() < 1e-4 * damped_hz,
+            "c = {c}: {f_hz} Hz vs {damped_hz}"
+        );
         assert_eq!(f.reported_stability(2), Some(c > 0.0));
     }
 }

@@ -286,17 +286,20 @@ fn print_floquet(p: usize, f: &squeal::harmonic_balance::floquet::Floquet) {
         );
     } else {
         // Reported, not acted on: see docs/method.md.
+        let verdict = match f.reported_stability(p) {
+            Some(true) => " — stable".to_string(),
+            Some(false) => match f.growing_frequency_hz {
+                Some(hz) => format!(" — UNSTABLE, growing at {hz:.2} Hz"),
+                None => " — UNSTABLE".to_string(),
+            },
+            None => format!(
+                " — undecided: within the verdict's bar ({:.2e} 1/s)",
+                f.growth_bar() / f.period
+            ),
+        };
         println!(
-            "  torus Floquet ({method}{modes}): largest non-trivial exponent {:.3e} 1/s, the {p} trivial ones within {:.2e} 1/s of 0{}",
-            f.max_real,
-            f.trivial_error,
-            if !f.accurate_to_the_bar() {
-                " — not conclusive: Hill is not accurate to the growth bar here"
-            } else if f.stable {
-                " — stable"
-            } else {
-                " — UNSTABLE"
-            }
+            "  torus stability ({method}{modes}): largest non-trivial exponent {:.3e} 1/s, the {p} trivial ones within {:.2e} 1/s of 0{verdict}",
+            f.max_real, f.trivial_error,
         );
     }
 }

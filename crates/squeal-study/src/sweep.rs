@@ -210,6 +210,7 @@ pub(crate) fn point(model: &Model, key: &str, index: usize, mu: f64, st: &Step) 
                 floquet_stable: ss.stability.as_ref().and_then(|f| f.reported_stability(ss.p)),
                 floquet_max_real: ss.stability.as_ref().map(|f| f.max_real),
                 floquet_bar: ss.stability.as_ref().map(|f| f.growth_bar() / f.period),
+                floquet_growing_hz: ss.stability.as_ref().and_then(|f| f.growing_frequency_hz),
                 selection: ss.selection.clone(),
                 // A failed point says why it failed (a fundamental that
                 // vanished, a grid that does not resolve it), not the
@@ -246,6 +247,7 @@ pub(crate) fn point(model: &Model, key: &str, index: usize, mu: f64, st: &Step) 
             floquet_stable: None,
             floquet_max_real: None,
             floquet_bar: None,
+            floquet_growing_hz: None,
             selection: String::new(),
             diagnosis: e.to_string(),
             wall_time_s: 0.0,

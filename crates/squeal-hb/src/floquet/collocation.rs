@@ -489,6 +489,32 @@ impl<'a> Propagator<'a> {
         }
     }
 
+    /// The rows of C̃ for the scalar-gap elements' gaps (none without them):
+    /// Re(row · η) is a column's gap perturbation.
+    pub(super) fn gap_rows(&self) -> Vec<Vec<c64>> {
+        match self.coupling.gain {
+            Gain::Gaps(..) => (0..self.ct.nrows())
+                .map(|a| (0..self.ct.ncols()).map(|k| self.ct[(a, k)]).collect())
+                .collect(),
+            Gain::Subset { .. } => Vec::new(),
+        }
+    }
+
+    /// rᵀ V on the displacements: the row whose real product with a column
+    /// of η is rᵀ q, for the weights `r` of every dof.
+    pub(super) fn displacement_row(&self, r: &[f64]) -> Vec<c64> {
+        (0..self.lambda.len())
+            .map(|k| {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (d, w) in r.iter().enumerate() {
+                    re += w * self.v_re[(d, k)];
+                    im += w * self.v_im[(d, k)];
+                }
+                c64::new(re, im)
+            })
+            .collect()
+    }
+
     /// The real perturbations y = Re(V η).
     pub(super) fn state(&self, eta: &Modal) -> Mat<f64> {
         &self.v_re * &eta.re - &self.v_im * &eta.im

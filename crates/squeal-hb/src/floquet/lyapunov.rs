@@ -28,13 +28,20 @@
 //! that from 0. On the brake's tori that bound is conservative: 0.95–2.8 1/s
 //! where the exponents and the growth of the third line in integrations
 //! from the tori differ by 0.3–1.4 1/s.
+//!
+//! **The growing perturbation's frequency.** The first transverse column's
+//! contact gaps (or a fixed combination of every dof's displacement) are
+//! recorded over the window's second half, its growth removed; their
+//! strongest line is the frequency at which the perturbation grows, one of
+//! its lines ±f + k·Ω (on the brake within 0.3 Hz of the line that
+//! integrations started on the torus grow).
 
-use faer::Mat;
+use std::rc::Rc;
+
+use faer::{c64, Mat};
 
 use squeal_core::harmonics::Coefficients;
 use squeal_core::SecondOrderSystem;
-
-use std::rc::Rc;
 
 use super::collocation::{Modal, Propagator, StepShape};
 use super::{check_frequencies, Floquet, FloquetError, FloquetMethod};
@@ -56,9 +63,11 @@ pub struct LyapunovOptions {
     /// M: a step that a gap's crossing of 0 cuts short ends at the nearest
     /// multiple of h/M instead of at the crossing itself, so that its shape
     /// is one of M made once (within h/2M of the kink, where the contact law's
-    /// slope jumps: on the brake's μ = 0.28 torus 64 and the exact crossings
-    /// give the same exponents to ±0.01 1/s, at a tenth of the cost); 0 ends
-    /// it at the crossing.
+    /// slope jumps). On the brake's μ = 0.28 torus (32 steps per period) 64
+    /// fractions and the exact crossings give exponents up to 0.4 1/s apart,
+    /// within the window's own spread (0.57 1/s) and as far apart as 256 and
+    /// 1024 fractions are, in 1.2 s instead of 2.9 s; 0 ends it at the
+    /// crossing.
     pub kink_fractions: usize,
     /// As [`super::ExponentialOptions::max_condition`].
     pub max_condition: f64,
@@ -82,8 +91,10 @@ impl Default for LyapunovOptions {
 /// coefficients `c` and fundamentals `omega` [rad/s] (module
 /// documentation): `exponents` holds the p trivial ones first (`trivial`),
 /// then [`LyapunovOptions::extra`] transverse ones, real (imaginary parts
-/// 0); `trivial_error` is the largest trivial exponent's size and
-/// `window_spread` the standard error of the largest transverse one.
+/// 0); `trivial_error` is the largest trivial exponent's size,
+/// `window_spread` the difference between the largest transverse one's
+/// slopes over the window's halves and `growing_frequency_hz` the strongest
+/// line of the first transverse perturbation.
 pub fn lyapunov(
     sys: &SecondOrderSystem,
     c: &Coefficients,
@@ -163,6 +174,9 @@ fn lyapunov_untimed(
     let (mut t, mut since) = (0.0f64, 0usize);
     let mut before = prop.gaps(0.0);
     let mut shapes = ShapeTable::new(opts.kink_fractions);
+    let mut record = Record::default();
+    let t_record = 0.5 * (t_start + t_end);
+    let probes = probes(&prop, c.dofs());
     while t < t_end {
         let after = prop.gaps(t + h);
         let first = prop
@@ -179,6 +193,18 @@ fn lyapunov_untimed(
             before = after;
         }
         eta = kernel.apply(&eta, faer::Par::Seq);
+        if t >= t_record && columns > p {
+            let x = probes
+                .iter()
+                .map(|row| {
+                    row.iter()
+                        .enumerate()
+                        .map(|(k, r)| r.re * eta.re[(k, p)] - r.im * eta.im[(k, p)])
+                        .sum()
+                })
+                .collect();
+            record.push(t, growth[p], x);
+        }
         since += 1;
         if since < opts.orthonormalize_every && t < t_end {
             continue;
@@ -208,7 +234,79 @@ fn lyapunov_untimed(
     if trace.t.len() < 4 {
         return Err(FloquetError::Integration("the window holds too few steps".into()));
     }
-    Ok(verdict(&trace, p, lowest))
+    let mut f = verdict(&trace, p, lowest);
+    if columns > p {
+        f.growing_frequency_hz = record.frequency(f.exponents[p][0], h);
+    }
+    Ok(f)
+}
+
+/// The rows whose real products with a column of η are what the growing
+/// perturbation's frequency is read from: the contact gaps where the model
+/// has scalar-gap contacts (what the contact sees), else a fixed
+/// combination of every dof's displacement (which sees every mode).
+fn probes(prop: &Propagator, n: usize) -> Vec<Vec<c64>> {
+    let gaps = prop.gap_rows();
+    if !gaps.is_empty() {
+        return gaps;
+    }
+    let weights: Vec<f64> = random_columns(n, 1).col(0).iter().take(n).copied().collect();
+    vec![prop.displacement_row(&weights)]
+}
+
+/// The probes of the first transverse column at each step of the window's
+/// second half, with that column's growth accumulated up to then: once the
+/// column has turned to the most growing perturbation, the strongest line
+/// of its probes is the frequency at which that perturbation grows (one of
+/// its lines ±f + k·Ω).
+#[derive(Default)]
+struct Record {
+    t: Vec<f64>,
+    growth: Vec<f64>,
+    x: Vec<Vec<f64>>,
+}
+
+impl Record {
+    fn push(&mut self, t: f64, growth: f64, x: Vec<f64>) {
+        self.t.push(t);
+        self.growth.push(growth);
+        self.x.push(x);
+    }
+
+    /// The strongest line [Hz] over the probes, their growth at `rate`
+    /// [1/s] removed, resampled every `h` (a step cut short at a gap's
+    /// crossing makes the samples uneven) by linear interpolation.
+    fn frequency(&self, rate: f64, h: f64) -> Option<f64> {
+        let (first, last) = (*self.t.first()?, *self.t.last()?);
+        let count = ((last - first) / h) as usize;
+        if count < 64 {
+            return None;
+        }
+        let scale: Vec<f64> = (0..self.t.len())
+            .map(|k| (self.growth[k] - self.growth[0] - rate * (self.t[k] - first)).exp())
+            .collect();
+        let line = |a: usize| {
+            let mut j = 0;
+            let uniform: Vec<f64> = (0..count)
+                .map(|i| {
+                    let t = first + i as f64 * h;
+                    while j + 2 < self.t.len() && self.t[j + 1] < t {
+                        j += 1;
+                    }
+                    let (t0, t1) = (self.t[j], self.t[j + 1]);
+                    let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+                    self.x[j][a] * scale[j] * (1.0 - w) + self.x[j + 1][a] * scale[j + 1] * w
+                })
+                .collect();
+            squeal_time::signal::spectral_lines(&uniform, 1.0 / h, 1, 0.0)
+                .first()
+                .copied()
+        };
+        (0..self.x[0].len())
+            .filter_map(line)
+            .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+            .map(|l| l.frequency_hz)
+    }
 }
 
 /// The shapes of steps cut short by a gap's crossing of 0: exact, or one of
@@ -269,6 +367,7 @@ fn verdict(trace: &Trace, p: usize, period: f64) -> Floquet {
         basis_modes: None,
         method: FloquetMethod::Lyapunov,
         window_spread,
+        growing_frequency_hz: None,
         growing: Vec::new(),
     };
     f.stable = max_real * period <= f.growth_bar();
@@ -296,11 +395,13 @@ fn advance(exact: &Modal, carried: &Modal, p: usize) -> (Modal, Vec<f64>) {
     let logs = (p..columns).map(|i| r[(i, i)].abs().ln()).collect();
     let q = qr.compute_thin_Q();
     let norms = carried.column_norms();
+    // Q's columns with R's diagonal made positive, so that a column goes on
+    // without a change of sign.
     let next = Mat::from_fn(x.nrows(), columns, |row, col| {
         if col < p {
             y[(row, col)] / norms[col]
         } else {
-            q[(row, col)]
+            q[(row, col)] * r[(col, col)].signum()
         }
     });
     (Modal::unstacked(&next), logs)

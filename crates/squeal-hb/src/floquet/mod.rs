@@ -92,6 +92,10 @@ pub struct Floquet {
     /// window's blocks.
     #[serde(default)]
     pub window_spread: Option<f64>,
+    /// [`FloquetMethod::Lyapunov`] only: the strongest line \[Hz\] of the most
+    /// growing transverse perturbation, as the response would show it.
+    #[serde(default)]
+    pub growing_frequency_hz: Option<f64>,
     /// Hill's growing perturbations (Re s > 0, trivial excluded), most
     /// unstable first, one of each complex pair (Im s > 0): where a torus
     /// would start ([`crate::steady_state::torus_start`]). Empty from the
@@ -301,6 +305,7 @@ fn verdict(mut s: Vec<c64>, omega: &[f64]) -> Floquet {
         basis_modes: None,
         method: FloquetMethod::Hill,
         window_spread: None,
+        growing_frequency_hz: None,
         growing: Vec::new(),
     }
 }

@@ -58,6 +58,10 @@ pub struct SweepPointFile {
     /// their accuracy).
     #[serde(default)]
     pub floquet_bar: Option<f64>,
+    /// A torus's most growing transverse perturbation's strongest line \[Hz\]
+    /// (the Lyapunov verdict's).
+    #[serde(default)]
+    pub floquet_growing_hz: Option<f64>,
     pub selection: String,
     pub diagnosis: String,
     pub wall_time_s: f64,

@@ -535,7 +535,8 @@ fn verdict_table(page: &mut Page, sweep: &SweepFile) {
                 _ => "—".into(),
             };
             let f: Vec<String> = pt.frequencies_hz.iter().map(|f| format!("{f:.1}")).collect();
-            vec![s(pt.mu), s(pt.p), f.join(", "), s(verdict), exponent]
+            let growing = pt.floquet_growing_hz.map_or("—".into(), |hz| format!("{hz:.1}"));
+            vec![s(pt.mu), s(pt.p), f.join(", "), s(verdict), exponent, growing]
         })
         .collect();
     if rows.is_empty() {
@@ -545,8 +546,8 @@ fn verdict_table(page: &mut Page, sweep: &SweepFile) {
         "Each point's stability: a cycle's by its monodromy along the cycle (or Hill's method), a torus's by its \
          Lyapunov exponents along the torus (docs/method.md). The largest non-trivial exponent is given with the \
          verdict's bar in 1/s (for a torus, its own accuracy); a torus whose exponent lies within it is \
-         undecided. An unstable steady state is not one the brake keeps: a perturbation of it grows by e in \
-         1/exponent seconds.",
+         undecided; for a torus, the strongest line of its most growing perturbation in the contact gaps. An \
+         unstable steady state is not one the brake keeps: a perturbation of it grows by e in 1/exponent seconds.",
     );
     page.table(
         vec![
@@ -555,6 +556,7 @@ fn verdict_table(page: &mut Page, sweep: &SweepFile) {
             s("fundamentals [Hz]"),
             s("verdict"),
             s("largest exponent [1/s]"),
+            s("its strongest line [Hz]"),
         ],
         rows,
         None,
