@@ -567,3 +567,27 @@ fn lyapunov_exponents_of_a_cycle_are_its_floquet_exponents_real_parts() {
     }
     assert_eq!(fl.stable, fe.stable);
 }
+
+/// Bad requests to the Lyapunov verdict are errors, not panics or verdicts:
+/// no transverse perturbation, more perturbations than the state has, a
+/// fundamental that is not positive, coefficients of another model.
+#[test]
+fn lyapunov_refuses_what_it_cannot_judge() {
+    use squeal::harmonic_balance::floquet::{lyapunov, LyapunovOptions};
+    let sys = van_der_pol(0.1, &[1.0, 2f64.sqrt()]);
+    let (c, omega) = oscillator_state(&sys, 2, 5);
+    let with = |extra| LyapunovOptions {
+        extra,
+        ..Default::default()
+    };
+    assert!(lyapunov(&sys, &c, &omega, &with(0)).is_err());
+    assert!(
+        lyapunov(&sys, &c, &omega, &with(3)).is_err(),
+        "2 tangents + 3 > 4 dimensions"
+    );
+    assert!(lyapunov(&sys, &c, &[omega[0], 0.0], &with(2)).is_err());
+    assert!(lyapunov(&sys, &c, &[omega[0], f64::NAN], &with(2)).is_err());
+    let other = van_der_pol(0.1, &[1.0, 2f64.sqrt(), 3.0]);
+    assert!(lyapunov(&other, &c, &omega, &with(2)).is_err());
+    assert!(lyapunov(&sys, &c, &omega, &with(2)).is_ok());
+}

@@ -126,7 +126,7 @@ pub struct SolverArgs {
     no_amplitude_control: bool,
     /// No stability verdict for a torus (p ≥ 2; a cycle always has one):
     /// Hill's method on small models, the Lyapunov exponents along the torus
-    /// above Hill's size (about 1.2 s on the brake at Nh = 5).
+    /// above Hill's size (about 4 s on the brake at Nh = 5).
     #[arg(long, alias = "no-torus-hill")]
     no_torus_verdict: bool,
 }

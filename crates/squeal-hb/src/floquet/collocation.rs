@@ -335,6 +335,12 @@ impl<'a> Propagator<'a> {
         max_condition: f64,
     ) -> Result<Self, FloquetError> {
         let n = sys.dofs();
+        if c.dofs() != n {
+            return Err(FloquetError::Coefficients(format!(
+                "{} dofs in the coefficients, {n} in the model",
+                c.dofs()
+            )));
+        }
         let mut coupling = Coupling::new(sys, c);
         coupling.mean = mean_gain(&coupling, sys, c, omega);
         let minv = inverse(&sys.m)?;
@@ -433,7 +439,7 @@ impl<'a> Propagator<'a> {
 
     /// The times in (`t0`, `t1`] where a gap crosses 0 between its values
     /// `before` (at t0) and `after` (at t1), one per element whose sign
-    /// differs, each bisected to the first time of the new sign (so the
+    /// differs (a gap that crosses 0 twice within the step is not seen), each bisected to the first time of the new sign (so the
     /// gaps sampled there no longer differ from `after` in sign).
     pub(super) fn crossings(&self, t0: f64, t1: f64, before: &[f64], after: &[f64]) -> Vec<f64> {
         let Gain::Gaps(_, series) = &self.coupling.gain else {

@@ -150,6 +150,11 @@ fn exponential_monodromy_untimed(
     opts: &ExponentialOptions,
 ) -> Result<Floquet, FloquetError> {
     check_frequencies(c, &[omega])?;
+    if opts.steps == 0 {
+        return Err(FloquetError::Integration(
+            "the monodromy needs at least one step per period".into(),
+        ));
+    }
     let prop = Propagator::new(sys, c, &[omega], opts.max_condition)?;
     let kernels = kernels(&prop, opts.steps);
     let (eta, _) = period(&prop, &kernels, prop.v_inv.clone(), false);

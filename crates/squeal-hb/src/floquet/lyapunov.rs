@@ -25,9 +25,10 @@
 //! is the verdict's accuracy and its bar (at least
 //! [`super::MONODROMY_GROWTH_FLOOR`] per period): a torus is reported stable
 //! or unstable only where its largest transverse exponent is farther than
-//! that from 0. On the brake's tori that bound is conservative: 0.95–2.8 1/s
-//! where the exponents and the growth of the third line in integrations
-//! from the tori differ by 0.3–1.4 1/s.
+//! that from 0. On five of the brake's tori the exponents and the growth of
+//! the third line in integrations started on them differ by 0.07–0.85 1/s,
+//! within that bound (0.84–2.8 1/s), and every decided verdict agrees with
+//! the integrations.
 //!
 //! **The growing perturbation's frequency.** The first transverse column's
 //! contact gaps (or a fixed combination of every dof's displacement) are
@@ -52,7 +53,11 @@ pub struct LyapunovOptions {
     /// Uniform steps per period of the highest fundamental (a step ends
     /// earlier where a gap crosses 0).
     pub steps: usize,
-    /// Time discarded first, in periods of the lowest fundamental.
+    /// Time discarded first, in periods of the lowest fundamental, while the
+    /// extra columns turn towards the most growing directions (slowly where
+    /// the largest exponents are close: on the brake's μ = 0.34 torus, whose
+    /// third line grows at 0.4 1/s in integrations, 100 periods gave −1.8
+    /// 1/s and 400 give −0.45).
     pub transient: usize,
     /// The averaging window, in periods of the lowest fundamental.
     pub window: usize,
@@ -77,7 +82,7 @@ impl Default for LyapunovOptions {
     fn default() -> Self {
         LyapunovOptions {
             steps: 64,
-            transient: 100,
+            transient: 400,
             window: 400,
             extra: 4,
             orthonormalize_every: 16,
@@ -151,14 +156,26 @@ fn lyapunov_untimed(
     opts: &LyapunovOptions,
 ) -> Result<Floquet, FloquetError> {
     check_frequencies(c, omega)?;
-    let prop = Propagator::new(sys, c, omega, opts.max_condition)?;
     let p = omega.len();
+    let columns = p + opts.extra;
+    if opts.extra == 0 || columns > 2 * sys.dofs() {
+        return Err(FloquetError::Integration(format!(
+            "{} perturbations beyond the {p} tangents asked for, of at most {}: at least one, and no more than the state has",
+            opts.extra,
+            2 * sys.dofs() - p.min(2 * sys.dofs())
+        )));
+    }
+    if opts.steps == 0 || opts.window < 2 {
+        return Err(FloquetError::Integration(
+            "the Lyapunov exponents need at least one step per period and a window of two periods".into(),
+        ));
+    }
+    let prop = Propagator::new(sys, c, omega, opts.max_condition)?;
     let two_pi = 2.0 * std::f64::consts::PI;
     let w_max = omega.iter().copied().fold(0.0, f64::max);
     let lowest = two_pi / omega.iter().copied().fold(f64::INFINITY, f64::min);
     let h = two_pi / w_max / opts.steps as f64;
     let uniform = prop.shape(h);
-    let columns = p + opts.extra;
     let mut eta = start(
         &prop.modal(&tangents(c, omega, 0.0)),
         &random_columns(c.dofs(), opts.extra),
@@ -179,11 +196,13 @@ fn lyapunov_untimed(
     let probes = probes(&prop, c.dofs());
     while t < t_end {
         let after = prop.gaps(t + h);
-        let first = prop
+        let mut at: Vec<f64> = prop
             .crossings(t, t + h, &before, &after)
             .into_iter()
-            .fold(f64::INFINITY, f64::min);
-        let (shape, dt) = shapes.to(&prop, &uniform, (first - t) / h);
+            .map(|x| (x - t) / h)
+            .collect();
+        at.sort_by(f64::total_cmp);
+        let (shape, dt) = shapes.to(&prop, &uniform, &at);
         let kernel = prop.kernel(&shape, t);
         if dt < h {
             t += dt;
@@ -324,22 +343,24 @@ impl ShapeTable {
         }
     }
 
-    /// The shape and length of the step from t whose first crossing is at
-    /// t + `at`·h (`at` > 1 or infinite without one).
-    fn to(&mut self, prop: &Propagator, uniform: &Rc<StepShape>, at: f64) -> (Rc<StepShape>, f64) {
+    /// The shape and length of the step from t whose gaps cross 0 at
+    /// t + `at`·h, `at` in (0, 1] sorted (none: the uniform step): the step
+    /// ends at the first crossing that is not within rounding (exact) or
+    /// half a fraction (quantized) of its start, or at t + h.
+    fn to(&mut self, prop: &Propagator, uniform: &Rc<StepShape>, at: &[f64]) -> (Rc<StepShape>, f64) {
         let h = uniform.h();
-        if !(at > 0.0 && at < 1.0) {
-            return (Rc::clone(uniform), h);
-        }
         if self.fractions == 0 {
-            return if at > 1e-6 && at < 1.0 - 1e-9 {
-                (prop.shape(at * h), at * h)
-            } else {
-                (Rc::clone(uniform), h)
+            return match at.iter().find(|&&a| a > 1e-6) {
+                Some(&a) if a < 1.0 - 1e-9 => (prop.shape(a * h), a * h),
+                _ => (Rc::clone(uniform), h),
             };
         }
-        let m = (at * self.fractions as f64).round() as usize;
-        if m == 0 || m >= self.fractions {
+        let m = at
+            .iter()
+            .map(|a| (a * self.fractions as f64).round() as usize)
+            .find(|&m| m > 0)
+            .unwrap_or(self.fractions);
+        if m >= self.fractions {
             return (Rc::clone(uniform), h);
         }
         let dt = h * m as f64 / self.fractions as f64;

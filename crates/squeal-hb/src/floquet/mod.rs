@@ -87,13 +87,14 @@ pub struct Floquet {
     /// How the exponents were computed.
     #[serde(default)]
     pub method: FloquetMethod,
-    /// [`FloquetMethod::Lyapunov`] only: the standard error [1/s] of the
-    /// largest non-trivial exponent from its spread over the averaging
-    /// window's blocks.
+    /// [`FloquetMethod::Lyapunov`] only: the difference [1/s] between the
+    /// largest non-trivial exponent's slopes over the averaging window's two
+    /// halves.
     #[serde(default)]
     pub window_spread: Option<f64>,
-    /// [`FloquetMethod::Lyapunov`] only: the strongest line \[Hz\] of the most
-    /// growing transverse perturbation, as the response would show it.
+    /// [`FloquetMethod::Lyapunov`] only: the strongest line \[Hz\] of the first
+    /// transverse perturbation (the most growing one, once the transient has
+    /// turned it there) in the contact gaps.
     #[serde(default)]
     pub growing_frequency_hz: Option<f64>,
     /// Hill's growing perturbations (Re s > 0, trivial excluded), most
@@ -190,9 +191,9 @@ impl Floquet {
                 (3.0 * self.trivial_error * self.period).max(MONODROMY_GROWTH_FLOOR)
             }
             // The larger of the trivial exponents' distance from 0 and the
-            // half-windows' difference: on the brake's three tori it is
-            // 0.95–2.8 1/s where the exponent and the growth measured in
-            // integrations from the torus differ by 0.3–1.4 1/s.
+            // half-windows' difference: on five of the brake's tori it is
+            // 0.84–2.8 1/s where the exponent and the growth measured in
+            // integrations from the torus differ by 0.07–0.85 1/s.
             FloquetMethod::Lyapunov => {
                 let error = self.trivial_error.max(self.window_spread.unwrap_or(0.0));
                 (error * self.period).max(MONODROMY_GROWTH_FLOOR)
@@ -245,6 +246,10 @@ impl Floquet {
 pub enum FloquetError {
     #[error("{0} frequencies given for coefficients of p = {1}")]
     FrequencyCount(usize, usize),
+    #[error("a fundamental frequency of {0} rad/s: each must be finite and positive")]
+    Frequency(f64),
+    #[error("the coefficients do not fit: {0}")]
+    Coefficients(String),
     #[error("the eigensolver did not converge")]
     Eigen,
     #[error("the mass matrix is singular")]
@@ -442,7 +447,11 @@ fn check_frequencies(c: &Coefficients, omega: &[f64]) -> Result<(), FloquetError
     if p != omega.len() || p == 0 {
         return Err(FloquetError::FrequencyCount(omega.len(), p));
     }
-    Ok(())
+    if let Some(w) = omega.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+        return Err(FloquetError::Frequency(*w));
+    }
+    c.validate(p)
+        .map_err(|e| FloquetError::Coefficients(e.to_string()))
 }
 
 /// Points per τⱼ of the grid the tangents are sampled on: ≥ 1024 for a

@@ -53,7 +53,7 @@ pub struct Settings {
     pub pass_unstable: bool,
     /// A torus's stability verdict too (a cycle always has one): Hill's
     /// method where its dense eigenproblem is small, the Lyapunov exponents
-    /// along the torus above that (the brake: about 1.2 s at Nh = 5).
+    /// along the torus above that (the brake: about 4 s at Nh = 5).
     #[serde(alias = "torus_hill")]
     pub torus_verdict: bool,
 }
