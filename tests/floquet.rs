@@ -33,6 +33,14 @@ fn state_at_zero(c: &squeal::harmonic_balance::Coefficients, omega: f64) -> (Vec
     (u, v)
 }
 
+/// The Hoffmann pad with a contact stiffness of 5e9 N/m, whose contact opens
+/// over part of its cycle at μ = 0.21.
+fn stiff_hoffmann() -> HoffmannParams {
+    let mut hp = HoffmannParams::default();
+    hp.set("knl", 5e9).unwrap();
+    hp
+}
+
 fn show(name: &str, f: &Floquet) {
     eprintln!(
         "{name}: max Re {:.4e}, stable {}, exponents {:?}",
@@ -143,8 +151,7 @@ fn van_der_pol_exponent_is_the_mean_of_the_negative_damping() {
 /// equal to −tr(M⁻¹D) (Liouville; the contact law has no velocity term).
 #[test]
 fn hill_agrees_with_the_monodromy_matrix_on_the_hoffmann_cycle() {
-    let mut hp = HoffmannParams::default();
-    hp.set("knl", 5e9).unwrap();
+    let hp = stiff_hoffmann();
     let (fh, fm, w) = both(&hp.model(), 0.21, 10, None);
     assert!(fh.stable && fm.stable);
     let d = distance(&fh, &fm);
@@ -364,8 +371,7 @@ fn cycle(
 /// the cycle stable.
 #[test]
 fn hoffmann_cycle_agrees_with_hill_and_dopri5() {
-    let mut hp = HoffmannParams::default();
-    hp.set("knl", 5e9).unwrap();
+    let hp = stiff_hoffmann();
     let (sys, c, w) = cycle(&hp.model(), 0.21, 10, None);
     let fe = exponential_monodromy(&sys, &c, w, 10, &options(64)).unwrap();
     let fine = exponential_monodromy(&sys, &c, w, 10, &options(256)).unwrap();
@@ -538,8 +544,7 @@ fn lyapunov_exponents_along_a_torus_are_those_of_its_parts() {
 #[test]
 fn lyapunov_exponents_of_a_cycle_are_its_floquet_exponents_real_parts() {
     use squeal::harmonic_balance::floquet::{lyapunov, LyapunovOptions};
-    let mut hp = HoffmannParams::default();
-    hp.set("knl", 5e9).unwrap();
+    let hp = stiff_hoffmann();
     let (sys, c, w) = cycle(&hp.model(), 0.21, 10, None);
     let fe = exponential_monodromy(&sys, &c, w, 10, &options(64)).unwrap();
     // The transverse exponents −1 and −2.06 1/s part at a rate of 1 1/s:

@@ -45,7 +45,7 @@ use squeal_core::harmonics::Coefficients;
 use squeal_core::nonlinear::GapLaw;
 use squeal_core::SecondOrderSystem;
 
-use super::{inverse, FloquetError};
+use super::{grid_phases, inverse, mean_grid, FloquetError};
 
 /// Gauss–Legendre nodes on [0, 1] (s = 3: order 6 on smooth steps).
 pub(super) const NODES: [f64; 3] = [
@@ -592,31 +592,17 @@ impl<'a> Propagator<'a> {
     }
 }
 
-/// Ḡ: G's mean over 256 samples of a cycle, over a 32² or 8ᵖ hyper-time grid
-/// of a torus (any constant would do: Ḡ only splits the tangent between the
-/// exact linear part and the collocated input).
+/// Ḡ: G's mean over the grid of [`mean_grid`] (any constant would do: Ḡ
+/// only splits the tangent between the exact linear part and the collocated
+/// input).
 fn mean_gain(coupling: &Coupling, sys: &SecondOrderSystem, c: &Coefficients, omega: &[f64]) -> Mat<f64> {
     let p = omega.len();
-    let per_phase: usize = match p {
-        1 => 256,
-        2 => 32,
-        _ => 8,
-    };
-    let count = per_phase.pow(p as u32);
-    let two_pi = 2.0 * std::f64::consts::PI;
+    let per_phase = mean_grid(p);
     let mut mean = Mat::<f64>::zeros(coupling.b.ncols(), coupling.cu.nrows());
-    for idx in 0..count {
-        let mut rest = idx;
-        let tau: Vec<f64> = (0..p)
-            .map(|_| {
-                let m = rest % per_phase;
-                rest /= per_phase;
-                two_pi * m as f64 / per_phase as f64
-            })
-            .collect();
+    for tau in grid_phases(p, per_phase) {
         mean += coupling.at(sys, c, omega, &tau);
     }
-    mean * (1.0 / count as f64)
+    mean * (1.0 / per_phase.pow(p as u32) as f64)
 }
 
 /// What a step needs that depends on its length h only: the blocks

@@ -315,25 +315,41 @@ fn verdict(mut s: Vec<c64>, omega: &[f64]) -> Floquet {
     }
 }
 
-/// The hyper-time phases τ of the nτᵖ grid points (τⱼ = 2π mⱼ/nτ) and
-/// (u, v) there, for coefficients with fundamentals `omega`, one point at a
-/// time (a p = 3 grid of every dof would not fit in memory at once).
+/// The hyper-time phases τ of the nτᵖ grid points (τⱼ = 2π mⱼ/nτ), the
+/// first phase fastest.
+fn grid_phases(p: usize, n_tau: usize) -> impl Iterator<Item = Vec<f64>> {
+    (0..n_tau.pow(p as u32)).map(move |idx| {
+        let mut rest = idx;
+        (0..p)
+            .map(|_| {
+                let m = rest % n_tau;
+                rest /= n_tau;
+                2.0 * std::f64::consts::PI * m as f64 / n_tau as f64
+            })
+            .collect()
+    })
+}
+
+/// Points per phase of the grid a solution's mean tangent is taken over:
+/// 256 samples of a cycle, 32² of a 2-torus, 8ᵖ above.
+fn mean_grid(p: usize) -> usize {
+    match p {
+        1 => 256,
+        2 => 32,
+        _ => 8,
+    }
+}
+
+/// The phases of [`grid_phases`] and (u, v) there, for coefficients with
+/// fundamentals `omega`, one point at a time (a p = 3 grid of every dof
+/// would not fit in memory at once).
 fn sample_torus<'a>(
     c: &'a Coefficients,
     omega: &'a [f64],
     n_tau: usize,
     dofs: &'a [usize],
 ) -> impl Iterator<Item = (Vec<f64>, Vec<f64>, Vec<f64>)> + 'a {
-    let p = omega.len();
-    (0..n_tau.pow(p as u32)).map(move |idx| {
-        let mut rest = idx;
-        let tau: Vec<f64> = (0..p)
-            .map(|_| {
-                let m = rest % n_tau;
-                rest /= n_tau;
-                2.0 * std::f64::consts::PI * m as f64 / n_tau as f64
-            })
-            .collect();
+    grid_phases(omega.len(), n_tau).map(move |tau| {
         let (u, v) = c.state_on(dofs, &tau, omega);
         (tau, u, v)
     })
@@ -395,12 +411,8 @@ pub fn hill_modal(
     let n = sys.dofs();
     let m = m.min(n);
     check_frequencies(c, omega)?;
-    // Mean tangent over the cycle or torus (256 samples for a cycle).
-    let n_mean: usize = match omega.len() {
-        1 => 256,
-        2 => 32,
-        _ => 8,
-    };
+    // Mean tangent over the cycle or torus.
+    let n_mean = mean_grid(omega.len());
     let count = n_mean.pow(omega.len() as u32) as f64;
     // The tangents on the nonlinear dofs only (they vanish elsewhere).
     let sub = sys.nonlinear_subset();
